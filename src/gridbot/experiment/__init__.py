@@ -1,0 +1,1 @@
+"""The paper's experiment: decision strategies, the closed loop, recordings and reports."""
