@@ -129,6 +129,11 @@ class STDP:
     start_empty: structural plasticity; no synapse exists at the start, a synapse is
         created the first time it is potentiated. The projection's weights then give the
         *allowed* pairs (non-zero entries) and their values are ignored.
+    gate: optional third factor: the name of a population of size 1 or of the post size.
+        Plasticity applies to a post spike only on a tick when the gate neuron (the single
+        one, or the one with the post neuron's index) also spiked. The gate must be updated
+        before the post population in the tick (a zero-delay path gate -> post, or give the
+        gate an earlier position in the topological order); a build error otherwise.
     """
 
     A: float
@@ -136,6 +141,7 @@ class STDP:
     tau_pre: float = 0.02
     decay: float = 0.0
     start_empty: bool = False
+    gate: str | None = None
 
     def __post_init__(self) -> None:
         _check_number("STDP: A", self.A, low=0, low_open=True)
@@ -146,6 +152,8 @@ class STDP:
         _check_number("STDP: decay", self.decay, low=0)
         if not isinstance(self.start_empty, bool):
             raise ConfigTypeError("STDP: start_empty must be True or False")
+        if self.gate is not None and not isinstance(self.gate, str):
+            raise ConfigTypeError(f"STDP: gate must be a population name or None (got {self.gate!r})")
 
 
 def _weights_array(value, where: str) -> np.ndarray:
@@ -190,9 +198,7 @@ class Projection:
                     f"{w}: weights must be 2-D (pre.size, post.size) (got shape {arr.shape})"
                 )
             if np.any(arr < 0):
-                raise ValidationError(
-                    f"{w}: weights must be >= 0; use sign='inh' for inhibition"
-                )
+                raise ValidationError(f"{w}: weights must be >= 0; use sign='inh' for inhibition")
             object.__setattr__(self, "weights", arr)
         _check_number(f"{w}: tau", self.tau, low=0)
         _check_number(f"{w}: delay", self.delay, low=0, integer=True)
@@ -342,7 +348,11 @@ class Network:
                     f"{post.size} columns, one per neuron of post {post.name!r}"
                 )
             for fld, arr, pre in (("a_index", obj.a_index, a_pre), ("b_index", obj.b_index, b_pre)):
-                bad = (arr < -1) | (arr >= pre.size) if fld == "a_index" else (arr < 0) | (arr >= pre.size)
+                bad = (
+                    (arr < -1) | (arr >= pre.size)
+                    if fld == "a_index"
+                    else (arr < 0) | (arr >= pre.size)
+                )
                 if np.any(bad):
                     raise ValidationError(
                         f"Multiply {obj.name!r}: {fld} value {int(arr[bad][0])} is out of range "
@@ -386,8 +396,12 @@ class Network:
         else:
             table = self.projections
         if probe.target not in table:
-            what = {"spikes": "population", "voltage": "population", "weights": "plastic "
-                    "projection", "trace": "projection"}[probe.kind]
+            what = {
+                "spikes": "population",
+                "voltage": "population",
+                "weights": "plastic projection",
+                "trace": "projection",
+            }[probe.kind]
             raise ValidationError(
                 f"Probe {probe.name!r}: target {probe.target!r} is not a {what}"
                 f"{suggest(probe.target, table)}"
