@@ -153,7 +153,9 @@ class STDP:
         if not isinstance(self.start_empty, bool):
             raise ConfigTypeError("STDP: start_empty must be True or False")
         if self.gate is not None and not isinstance(self.gate, str):
-            raise ConfigTypeError(f"STDP: gate must be a population name or None (got {self.gate!r})")
+            raise ConfigTypeError(
+                f"STDP: gate must be a population name or None (got {self.gate!r})"
+            )
 
 
 def _weights_array(value, where: str) -> np.ndarray:

@@ -1,0 +1,394 @@
+"""Compile a :class:`~gridbot.engine.description.Network` once into flat arrays.
+
+All mutable state lives in three flat buffers (see ``docs/engine.md``):
+
+- ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c``
+- ``ibuf`` (int64): ``refr (N)``
+- ``bbuf`` (bool): ``spiked (N) | hist (R*N) | exists (E) | allowed (E)``
+
+and the constant metadata in two tables ``imeta`` (int64) and ``fmeta`` (float64) whose
+layout is described by the ``H_*`` / ``*_W`` constants below. The named attributes of
+:class:`Built` (``v``, ``x``, ``W``, ...) are *views* into the buffers, so writing through
+them changes the live simulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gridbot.engine.description import Multiply, Network, Projection
+from gridbot.errors import BuildError, suggest
+
+# ---- imeta header slots ------------------------------------------------------------------
+H_N, H_R, H_NPOP, H_NDEL, H_NPL = 0, 1, 2, 3, 4
+H_X, H_W, H_EXT, H_NOISE, H_I, H_C = 5, 6, 7, 8, 9, 10
+H_SPK, H_HIST, H_EXISTS, H_ALLOWED = 11, 12, 13, 14
+H_POP, H_CH, H_DEL, H_IN, H_PROJ, H_MULT, H_PL, H_ZCH, H_STL = 15, 16, 17, 18, 19, 20, 21, 22, 23
+H_FPOP, H_FCH, H_FPL = 24, 25, 26
+HEADER = 27
+# per-row widths of the int tables
+POP_W = 12  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1
+CH_W = 4  # pre neuron offset, size, delay, x offset (absolute in fbuf)
+IN_W = 3  # kind (0 projection, 1 multiply), sign (+1 / -1), id
+PROJ_W = 5  # channel, w offset (abs), n_pre, n_post, post offset
+MULT_W = 9  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw (fmeta)
+PL_W = 8  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
+#          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per post)
+# float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
+FPOP_W, FPL_W = 4, 3
+F_FLOOR = 0  # fmeta[0] = trace floor
+
+
+@dataclass(frozen=True)
+class ChannelInfo:
+    pre: str
+    tau: float
+    delay: int
+    decay: float
+    start: int  # offset into Built.x
+    size: int
+
+
+@dataclass(frozen=True)
+class ProjectionInfo:
+    name: str
+    pre: str
+    post: str
+    channel: int
+    w_start: int  # offset into Built.W
+    shape: tuple[int, int]
+    sign: int
+    plastic: int  # index into the plastic table or -1
+    mask_start: int  # offset into Built.exists / allowed or -1
+
+
+@dataclass(frozen=True)
+class MultiplyInfo:
+    name: str
+    post: str
+    channel_a: int
+    channel_b: int
+    n_trees: int
+    sign: int
+
+
+@dataclass
+class Built:
+    """A compiled network: flat state buffers, views into them, metadata tables."""
+
+    network: Network
+    order: list[str]  # populations in update (topological) order
+    pop_slices: dict[str, slice]
+    channels: list[ChannelInfo]
+    projections: dict[str, ProjectionInfo]
+    multiplies: dict[str, MultiplyInfo]
+    fbuf: np.ndarray
+    ibuf: np.ndarray
+    bbuf: np.ndarray
+    imeta: np.ndarray
+    fmeta: np.ndarray
+    views: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def n_neurons(self) -> int:
+        return int(self.imeta[H_N])
+
+    @property
+    def history_rows(self) -> int:
+        return int(self.imeta[H_R])
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        views = self.__dict__.get("views", {})
+        if name in views:
+            return views[name]
+        raise AttributeError(name)
+
+    def weight_block(self, name: str) -> np.ndarray:
+        """The live ``(pre, post)`` weight block of projection ``name`` (a view)."""
+        p = self.projections[name]
+        n = p.shape[0] * p.shape[1]
+        return self.views["W"][p.w_start : p.w_start + n].reshape(p.shape)
+
+    def mask_block(self, name: str, which: str = "exists") -> np.ndarray:
+        p = self.projections[name]
+        n = p.shape[0] * p.shape[1]
+        return self.views[which][p.mask_start : p.mask_start + n].reshape(p.shape)
+
+
+# ---- topological order -------------------------------------------------------------------
+def _zero_delay_edges(net: Network) -> list[tuple[str, str, str]]:
+    edges = []
+    for p in net.projections.values():
+        if p.delay == 0:
+            edges.append((p.pre, p.post, f"projection {p.name!r}"))
+    for m in net.multiplies.values():
+        if m.a_delay == 0:
+            edges.append((m.a_pre, m.post, f"multiply {m.name!r} (a)"))
+        if m.b_delay == 0:
+            edges.append((m.b_pre, m.post, f"multiply {m.name!r} (b)"))
+    for p in net.projections.values():  # an STDP gate is read in the same tick as the post
+        if p.plasticity is not None and p.plasticity.gate is not None:
+            edges.append((p.plasticity.gate, p.post, f"STDP gate of {p.name!r}"))
+    return edges
+
+
+def topological_order(net: Network) -> list[str]:
+    """Populations ordered so that every zero-delay edge goes forwards (stable)."""
+    names = list(net.populations)
+    _check_gates(net)
+    succ: dict[str, list[str]] = {n: [] for n in names}
+    indeg = dict.fromkeys(names, 0)
+    for a, b, _ in _zero_delay_edges(net):
+        succ[a].append(b)
+        indeg[b] += 1
+    order: list[str] = []
+    ready = [n for n in names if indeg[n] == 0]
+    while ready:
+        n = ready.pop(0)
+        order.append(n)
+        for s in succ[n]:
+            indeg[s] -= 1
+            if indeg[s] == 0:
+                ready.append(s)
+        ready.sort(key=names.index)
+    if len(order) < len(names):
+        raise BuildError(
+            f"zero-delay cycle: {_find_cycle(succ, set(names) - set(order), names)}; "
+            f"give one projection delay >= 1"
+        )
+    return order
+
+
+def _check_gates(net: Network) -> None:
+    for p in net.projections.values():
+        gate = p.plasticity.gate if p.plasticity is not None else None
+        if gate is None:
+            continue
+        where = f"Projection {p.name!r}: plasticity.gate"
+        if gate not in net.populations:
+            raise BuildError(
+                f"{where} {gate!r} is not a population{suggest(gate, net.populations)}"
+            )
+        size, post = net.populations[gate].size, net.populations[p.post].size
+        if size not in (1, post):
+            raise BuildError(
+                f"{where} {gate!r} has size {size}; it must be 1 or the post size {post}"
+            )
+
+
+def _find_cycle(succ: dict[str, list[str]], left: set[str], names: list[str]) -> str:
+    start = min(left, key=names.index)
+    path, seen = [start], {start: 0}
+    node = start
+    while True:  # every node left over has a successor that is also left over
+        node = next(s for s in succ[node] if s in left)
+        if node in seen:
+            cyc = path[seen[node] :] + [node]
+            return " -> ".join(cyc)
+        seen[node] = len(path)
+        path.append(node)
+
+
+# ---- build -------------------------------------------------------------------------------
+def _decay(tau: float, dt: float) -> float:
+    return 0.0 if tau == 0 else float(np.exp(-dt / tau))
+
+
+class _Alloc:
+    """Hands out consecutive offsets."""
+
+    def __init__(self) -> None:
+        self.n = 0
+
+    def take(self, k: int) -> int:
+        off, self.n = self.n, self.n + k
+        return off
+
+
+def build(network: Network) -> Built:
+    """Compile ``network`` into flat arrays (see the module docstring)."""
+    net = network
+    dt = net.dt
+    order = topological_order(net)
+    pops = net.populations
+    pop_off: dict[str, int] = {}
+    n = 0
+    for name in order:
+        pop_off[name] = n
+        n += pops[name].size
+    pop_slices = {k: slice(o, o + pops[k].size) for k, o in pop_off.items()}
+
+    # channels: one per unique (pre, tau, delay)
+    channels: list[ChannelInfo] = []
+    ch_key: dict[tuple[str, float, int], int] = {}
+    xalloc = _Alloc()
+
+    def channel(pre: str, tau: float, delay: int) -> int:
+        key = (pre, float(tau), int(delay))
+        if key not in ch_key:
+            size = pops[pre].size
+            ch_key[key] = len(channels)
+            channels.append(ChannelInfo(pre, *key[1:], _decay(tau, dt), xalloc.take(size), size))
+        return ch_key[key]
+
+    walloc, malloc = _Alloc(), _Alloc()
+    proj_info: dict[str, ProjectionInfo] = {}
+    w_init: list[np.ndarray] = []
+    masks: list[tuple[np.ndarray, np.ndarray]] = []  # (exists, allowed)
+    plastic: list[str] = []
+    for p in net.projections.values():
+        shape = (pops[p.pre].size, pops[p.post].size)
+        ch = channel(p.pre, p.tau, p.delay)
+        w = p.weight_matrix(*shape).astype(np.float64)
+        pl, moff = -1, -1
+        if p.plasticity is not None:
+            channel(p.pre, p.plasticity.tau_pre, p.delay)
+            if p.plasticity.start_empty:  # allowed: non-zero entries, or all pairs if scalar
+                allowed = np.ones(shape, bool) if np.isscalar(p.weights) else w != 0
+                exists, w = np.zeros(shape, bool), np.zeros(shape)
+            else:  # existing = allowed = the non-zero initial weights
+                exists = allowed = w != 0
+            pl, moff = len(plastic), malloc.take(w.size)
+            plastic.append(p.name)
+            masks.append((exists, allowed))
+        proj_info[p.name] = ProjectionInfo(
+            p.name, p.pre, p.post, ch, walloc.take(w.size), shape,
+            1 if p.sign == "exc" else -1, pl, moff,
+        )  # fmt: skip
+        w_init.append(w.ravel())
+    mult_info: dict[str, MultiplyInfo] = {}
+    for m in net.multiplies.values():
+        ca = channel(m.a_pre, m.a_tau, m.a_delay)
+        cb = channel(m.b_pre, m.b_tau, m.b_delay)
+        mult_info[m.name] = MultiplyInfo(m.name, m.post, ca, cb, m.n_trees,
+                                         1 if m.sign == "exc" else -1)  # fmt: skip
+
+    # ---- state buffers
+    N, X, WN, E = n, xalloc.n, walloc.n, malloc.n
+    R = 1 + max([c.delay for c in channels], default=0)
+    max_post = max([pops[k].size for k in order], default=1)
+    fl = _Alloc()
+    o_v, o_x, o_w = fl.take(N), fl.take(X + 1), fl.take(WN)
+    o_ext, o_noise, o_i, o_c = fl.take(N), fl.take(N), fl.take(N), fl.take(max_post)
+    fbuf = np.zeros(fl.n)
+    if w_init:
+        fbuf[o_w : o_w + WN] = np.concatenate(w_init)
+    ibuf = np.zeros(N, np.int64)
+    bl = _Alloc()
+    o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
+    bbuf = np.zeros(bl.n, np.bool_)
+    for name in plastic:
+        p = proj_info[name]
+        ex, al = masks[p.plastic]
+        bbuf[o_ex + p.mask_start : o_ex + p.mask_start + ex.size] = ex.ravel()
+        bbuf[o_al + p.mask_start : o_al + p.mask_start + al.size] = al.ravel()
+
+    # ---- metadata tables
+    itabs: list[np.ndarray] = []
+    ftabs: list[np.ndarray] = []
+    head = np.zeros(HEADER, np.int64)
+    ipos, fpos = [HEADER], [1]
+
+    def iput(rows) -> int:
+        arr = np.asarray(rows, np.int64).ravel()
+        off = ipos[0]
+        itabs.append(arr)
+        ipos[0] += arr.size
+        return off
+
+    def fput(rows) -> int:
+        arr = np.asarray(rows, np.float64).ravel()
+        off = fpos[0]
+        ftabs.append(arr)
+        fpos[0] += arr.size
+        return off
+
+    # incoming items, zero-delay channels and plastic projections, grouped by population
+    in_rows, zch_rows, stl_rows, pop_rows, fpop_rows = [], [], [], [], []
+    for name in order:
+        pop = pops[name]
+        i0 = len(in_rows)
+        for p in net.projections.values():
+            if p.post == name:
+                in_rows.append((0, proj_info[p.name].sign, list(proj_info).index(p.name)))
+        for m in net.multiplies.values():
+            if m.post == name:
+                in_rows.append((1, mult_info[m.name].sign, list(mult_info).index(m.name)))
+        z0 = len(zch_rows)
+        zch_rows += [i for i, c in enumerate(channels) if c.pre == name and c.delay == 0]
+        s0 = len(stl_rows)
+        stl_rows += [proj_info[k].plastic for k in plastic if proj_info[k].post == name]
+        pop_rows.append((pop_off[name], pop.size, pop.reset == "subtract", pop.leak,
+                         pop.refractory, pop.noise_std > 0, i0, len(in_rows), z0,
+                         len(zch_rows), s0, len(stl_rows)))  # fmt: skip
+        fpop_rows.append((dt / pop.tau_m, pop.r, pop.threshold, pop.bias))
+    head[H_POP] = iput(pop_rows)
+    head[H_CH] = iput([(pop_off[c.pre], c.size, c.delay, o_x + c.start) for c in channels])
+    head[H_DEL] = iput([i for i, c in enumerate(channels) if c.delay > 0])
+    head[H_IN] = iput(in_rows)
+    head[H_PROJ] = iput(
+        [(p.channel, o_w + p.w_start, *p.shape, pop_off[p.post]) for p in proj_info.values()]
+    )
+    mult_rows = []
+    for m in net.multiplies.values():
+        info = mult_info[m.name]
+        xa0 = o_x + channels[info.channel_a].start
+        ag = np.where(m.a_index >= 0, xa0 + m.a_index, o_x + X)  # -1 -> the zero slot
+        bg = o_x + channels[info.channel_b].start + m.b_index
+        mult_rows.append((info.channel_a, info.channel_b, m.n_trees, pops[m.post].size,
+                          pop_off[m.post], iput(ag), iput(bg), fput(m.a_weight),
+                          fput(m.b_weight)))  # fmt: skip
+    head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
+    pl_rows, fpl_rows = [], []
+    for name in plastic:
+        p, stdp = proj_info[name], net.projections[name].plasticity
+        sch = ch_key[(p.pre, float(stdp.tau_pre), net.projections[name].delay)]
+        gate = stdp.gate
+        g_off, g_size = (pop_off[gate], pops[gate].size) if gate is not None else (0, 0)
+        pl_rows.append(
+            (sch, o_w + p.w_start, *p.shape, pop_off[p.post], p.mask_start, g_off, g_size)
+        )
+        fpl_rows.append((stdp.A, stdp.wmax, float(np.exp(-stdp.decay * dt))))
+    head[H_PL] = iput(pl_rows) if pl_rows else ipos[0]
+    head[H_ZCH] = iput(zch_rows) if zch_rows else ipos[0]
+    head[H_STL] = iput(stl_rows) if stl_rows else ipos[0]
+    head[H_FPOP] = fput(fpop_rows)
+    head[H_FCH] = fput([c.decay for c in channels]) if channels else fpos[0]
+    head[H_FPL] = fput(fpl_rows) if fpl_rows else fpos[0]
+    head[[H_N, H_R, H_NPOP, H_NDEL, H_NPL]] = (
+        N,
+        R,
+        len(order),
+        int(sum(c.delay > 0 for c in channels)),
+        len(plastic),
+    )
+    head[[H_X, H_W, H_EXT, H_NOISE, H_I, H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
+    head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED]] = o_spk, o_hist, o_ex, o_al
+    imeta = np.concatenate([head, *itabs]) if itabs else head
+    fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
+
+    views = {
+        "v": fbuf[o_v : o_v + N],
+        "x": fbuf[o_x : o_x + X],
+        "W": fbuf[o_w : o_w + WN],
+        "ext": fbuf[o_ext : o_ext + N],
+        "noise": fbuf[o_noise : o_noise + N],
+        "I": fbuf[o_i : o_i + N],
+        "refr": ibuf,
+        "spiked": bbuf[o_spk : o_spk + N],
+        "hist": bbuf[o_hist : o_hist + R * N].reshape(R, N),
+        "exists": bbuf[o_ex : o_ex + E],
+        "allowed": bbuf[o_al : o_al + E],
+    }
+    return Built(net, order, pop_slices, channels, proj_info, mult_info,
+                 fbuf, ibuf, bbuf, imeta, fmeta, views)  # fmt: skip
+
+
+def incoming(built: Built, post: str) -> list[Projection | Multiply]:
+    """The projections and multiplies into ``post`` in the order their currents are added."""
+    net = built.network
+    return [p for p in net.projections.values() if p.post == post] + [
+        m for m in net.multiplies.values() if m.post == post
+    ]

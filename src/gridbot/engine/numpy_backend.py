@@ -1,0 +1,257 @@
+"""One tick in vectorised numpy (reference backend).
+
+The loops here run over populations, channels and projections only, never over neurons,
+synapses or trees. Every floating-point operation is the one the numba kernel performs,
+in the same order, so both backends give bit-identical spikes and weights (see
+``docs/engine.md`` for the tick semantics).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from gridbot.engine.build import Built
+
+
+def colsum(m: np.ndarray) -> np.ndarray:
+    """Column sums of ``m`` (k, n) accumulated row by row from 0 (sequential in k).
+
+    numpy reduces axis 0 of a C-contiguous 2-D array row after row, but when n == 1 the
+    reduction becomes the inner loop and numpy switches to pairwise summation, so that
+    case goes through ``cumsum`` (always sequential).
+    """
+    if m.shape[1] == 1:
+        return np.cumsum(m[:, 0])[-1:]
+    return m.sum(axis=0)
+
+
+@dataclass
+class _Chan:
+    x: np.ndarray  # view of its trace
+    decay: float
+    delay: int
+    pre: slice
+
+
+@dataclass
+class _Proj:
+    sign: int
+    x: np.ndarray
+    w: np.ndarray  # (pre, post) view
+
+
+@dataclass
+class _Mult:
+    sign: int
+    xb_idx: np.ndarray  # (m,) indices into fbuf
+    bw: np.ndarray  # (m,)
+    xa_idx: np.ndarray  # (m, n) indices into fbuf (-1 mapped to a zero slot)
+    aw: np.ndarray  # (m, n)
+
+
+@dataclass
+class _Plastic:
+    x: np.ndarray  # STDP pre trace
+    w: np.ndarray  # (pre, post) view
+    exists: np.ndarray
+    allowed: np.ndarray
+    A: float
+    wmax: float
+    f: float  # slow-decay factor per tick (1.0: none)
+    gate: np.ndarray | None  # view of the gate's spikes (size 1 or post size)
+
+
+@dataclass
+class _Pop:
+    sl: slice
+    k: float
+    r: float
+    threshold: float
+    bias: float
+    subtract: bool
+    leak: bool
+    refractory: int
+    noise: bool
+    incoming: list
+    channels: list[_Chan]
+    plastic: list[_Plastic]
+
+
+class NumpyBackend:
+    """Steps a :class:`Built` with numpy; ``step(tick)`` runs one whole tick."""
+
+    name = "numpy"
+
+    def __init__(self, built: Built) -> None:
+        # the package exports the function ``build``, which shadows the module attribute
+        B = importlib.import_module("gridbot.engine.build")
+        self.built = built
+        im, fm, fb = built.imeta, built.fmeta, built.fbuf
+        self.floor = float(fm[B.F_FLOOR])
+        chans = []
+        for c in range(len(built.channels)):
+            pre_off, size, delay, xoff = im[im[B.H_CH] + c * B.CH_W : im[B.H_CH] + (c + 1) * B.CH_W]
+            chans.append(
+                _Chan(
+                    fb[xoff : xoff + size],
+                    float(fm[im[B.H_FCH] + c]),
+                    int(delay),
+                    slice(int(pre_off), int(pre_off + size)),
+                )  # fmt: skip
+            )
+        self.delayed = [chans[c] for c in range(len(chans)) if chans[c].delay > 0]
+        projs = []
+        for q in range(len(built.projections)):
+            ch, woff, npre, npost, _ = im[im[B.H_PROJ] + q * B.PROJ_W :][: B.PROJ_W]
+            projs.append((chans[ch].x, fb[woff : woff + npre * npost].reshape(npre, npost)))
+        mults = []
+        for q in range(len(built.multiplies)):
+            _, _, m, npost, _, ag, bg, aw, bw = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
+            sz = m * npost
+            mults.append((im[bg : bg + m], fm[bw : bw + m], im[ag : ag + sz].reshape(m, npost),
+                          fm[aw : aw + sz].reshape(m, npost)))  # fmt: skip
+        plast = []
+        ex, al = built.exists, built.allowed
+        for q in range(int(im[B.H_NPL])):
+            row = im[im[B.H_PL] + q * B.PL_W :][: B.PL_W]
+            sch, woff, npre, npost, _, moff, goff, gsize = (int(v) for v in row)
+            A, wmax, f = fm[im[B.H_FPL] + q * B.FPL_W :][: B.FPL_W]
+            sz = npre * npost
+            plast.append(
+                _Plastic(
+                    chans[sch].x,
+                    fb[woff : woff + sz].reshape(npre, npost),
+                    ex[moff : moff + sz].reshape(npre, npost),
+                    al[moff : moff + sz].reshape(npre, npost),
+                    float(A),
+                    float(wmax),
+                    float(f),
+                    built.spiked[goff : goff + gsize] if gsize else None,
+                )
+            )
+        self.decaying = [p for p in plast if p.f != 1.0]
+        self.pops = []
+        for p in range(int(im[B.H_NPOP])):
+            row = im[im[B.H_POP] + p * B.POP_W :][: B.POP_W]
+            off, size, sub, leak, refr, noise, i0, i1, z0, z1, s0, s1 = (int(v) for v in row)
+            k, r, thr, bias = fm[im[B.H_FPOP] + p * B.FPOP_W :][: B.FPOP_W]
+            inc = []
+            rows = im[im[B.H_IN] + i0 * B.IN_W : im[B.H_IN] + i1 * B.IN_W].reshape(-1, B.IN_W)
+            for kind, sign, idx in rows:
+                if kind == 0:
+                    inc.append(_Proj(int(sign), *projs[idx]))
+                else:
+                    inc.append(_Mult(int(sign), *mults[idx]))
+            zch = [chans[int(c)] for c in im[im[B.H_ZCH] :][z0:z1]]
+            stl = [plast[int(q)] for q in im[im[B.H_STL] :][s0:s1]]
+            self.pops.append(
+                _Pop(
+                    slice(off, off + size),
+                    float(k),
+                    float(r),
+                    float(thr),
+                    float(bias),
+                    bool(sub),
+                    bool(leak),
+                    refr,
+                    bool(noise),
+                    inc,
+                    zch,
+                    stl,
+                )  # fmt: skip
+            )
+        self.R = built.history_rows
+
+    # ------------------------------------------------------------------------------------
+    def step(self, tick: int) -> None:
+        b = self.built
+        fb, v, refr, spiked, hist = b.fbuf, b.v, b.refr, b.spiked, b.hist
+        ext, noise, cur = b.ext, b.noise, b.I
+        floor = self.floor
+        # (1) delayed channels from the history at tick - delay
+        for c in self.delayed:
+            x = c.x
+            x *= c.decay
+            x += hist[(tick - c.delay) % self.R, c.pre]
+            x[x < floor] = 0.0
+        # (2) populations in topological order
+        for p in self.pops:
+            sl = p.sl
+            current = cur[sl]
+            current[:] = 0.0
+            current += ext[sl]
+            if p.bias != 0.0:
+                current += p.bias
+            if p.noise:
+                current += noise[sl]
+            for q in p.incoming:
+                if isinstance(q, _Proj):
+                    nz = np.flatnonzero(q.x)
+                    if nz.size == 0:
+                        continue
+                    c = colsum(q.x[nz, None] * q.w[nz])
+                else:
+                    bval = q.bw * fb[q.xb_idx]
+                    nz = np.flatnonzero(bval)
+                    if nz.size == 0:
+                        continue
+                    c = colsum((q.aw[nz] * fb[q.xa_idx[nz]]) * bval[nz, None])
+                if q.sign > 0:
+                    current += c
+                else:
+                    current -= c
+            vv, rf = v[sl], refr[sl]
+            if p.leak:
+                vv += p.k * (p.r * current - vv)
+            else:
+                vv += p.k * (p.r * current)
+            s = spiked[sl]
+            if p.refractory > 0:
+                inref = rf > 0
+                vv[inref] = 0.0
+                rf[inref] -= 1
+                np.greater_equal(vv, p.threshold, out=s)
+                s &= ~inref
+            else:
+                np.greater_equal(vv, p.threshold, out=s)
+            if p.subtract:
+                vv[s] -= p.threshold
+            else:
+                vv[s] = 0.0
+            if p.refractory > 0:
+                rf[s] = p.refractory
+            for c in p.channels:
+                x = c.x
+                x *= c.decay
+                x += s
+                x[x < floor] = 0.0
+            if p.plastic:
+                posts = np.flatnonzero(s)
+                if posts.size:
+                    for q in p.plastic:
+                        pres = np.flatnonzero(q.x > 0)
+                        if pres.size == 0:
+                            continue
+                        gated = posts
+                        if q.gate is not None:
+                            if q.gate.size == 1:
+                                if not q.gate[0]:
+                                    continue
+                            else:
+                                gated = posts[q.gate[posts]]
+                                if gated.size == 0:
+                                    continue
+                        ix = np.ix_(pres, gated)
+                        w = q.w[ix]
+                        ok = q.allowed[ix]
+                        upd = w + q.A * (q.wmax - w) * q.x[pres, None]
+                        q.w[ix] = np.where(ok, upd, w)
+                        q.exists[ix] |= ok
+        # (3) slow decay of plastic weights
+        for q in self.decaying:
+            q.w *= q.f
+        # (4) this tick's spikes into the history
+        hist[tick % self.R] = spiked

@@ -1,0 +1,302 @@
+"""The :class:`Simulator`: steps a built network with one backend, records probes, and
+saves/restores its whole state (bit-identical continuation)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+
+from gridbot.engine.build import Built, build
+from gridbot.engine.description import Network
+from gridbot.errors import SimulationError, ValidationError, suggest
+from gridbot.seeding import derive
+
+BACKENDS = ("numba", "numpy")
+
+
+@dataclass
+class SpikeRecord:
+    """Spikes stored sparsely: neuron ``indices[k]`` fired at tick ``ticks[k]``."""
+
+    ticks: np.ndarray
+    indices: np.ndarray
+    size: int
+
+    def __len__(self) -> int:
+        return int(self.ticks.size)
+
+    def counts(self) -> np.ndarray:
+        """Spike count per neuron."""
+        return np.bincount(self.indices, minlength=self.size)
+
+    def dense(self, n_ticks: int, start: int = 0) -> np.ndarray:
+        """A ``(n_ticks, size)`` bool raster of ticks ``start .. start + n_ticks - 1``."""
+        out = np.zeros((n_ticks, self.size), bool)
+        keep = (self.ticks >= start) & (self.ticks < start + n_ticks)
+        out[self.ticks[keep] - start, self.indices[keep]] = True
+        return out
+
+
+class _SpikeBuffer:
+    """Growable (tick, index) arrays, appended a tick's chunk at a time."""
+
+    def __init__(self, size: int) -> None:
+        self.size, self.n = size, 0
+        self.ticks = np.empty(1024, np.int64)
+        self.indices = np.empty(1024, np.int64)
+
+    def append(self, tick: int, idx: np.ndarray) -> None:
+        k = idx.size
+        if self.n + k > self.ticks.size:
+            cap = max(2 * self.ticks.size, self.n + k)
+            self.ticks = np.resize(self.ticks, cap)
+            self.indices = np.resize(self.indices, cap)
+        self.ticks[self.n : self.n + k] = tick
+        self.indices[self.n : self.n + k] = idx
+        self.n += k
+
+    def record(self) -> SpikeRecord:
+        return SpikeRecord(self.ticks[: self.n].copy(), self.indices[: self.n].copy(), self.size)
+
+
+@dataclass
+class SimState:
+    """A copy of everything that determines the future of a simulation."""
+
+    v: np.ndarray
+    refr: np.ndarray
+    x: np.ndarray
+    W: np.ndarray
+    exists: np.ndarray
+    hist: np.ndarray
+    spiked: np.ndarray
+    tick: int
+    rng_state: dict
+
+
+_ARRAYS = ("v", "refr", "x", "W", "exists", "hist", "spiked")
+
+
+class Simulator:
+    """Simulate ``network`` tick by tick.
+
+    >>> from gridbot.engine import Network, Population
+    >>> net = Network(); _ = net.add(Population("a", 3, input_port=True))
+    >>> sim = Simulator(net, backend="numpy")
+    >>> sim.step({"a": np.array([2.0, 0.0, 1.0])}); sim.spikes("a").tolist()
+    [True, False, True]
+    """
+
+    def __init__(self, network: Network, backend: str = "numba", seed: int = 0) -> None:
+        if backend not in BACKENDS:
+            raise ValidationError(
+                f"Simulator: backend must be one of {list(BACKENDS)} (got {backend!r})"
+                f"{suggest(str(backend), BACKENDS)}"
+            )
+        self.network = network
+        self.backend_name = backend
+        self.seed = seed
+        self.built: Built = build(network)
+        if backend == "numba":
+            from gridbot.engine.numba_backend import NumbaBackend
+
+            self._backend = NumbaBackend(self.built)
+        else:
+            from gridbot.engine.numpy_backend import NumpyBackend
+
+            self._backend = NumpyBackend(self.built)
+        self.rng = derive(seed, "engine", "noise")
+        self.tick = 0
+        b, pops = self.built, network.populations
+        self._noisy = [(b.pop_slices[k], pops[k].noise_std) for k in b.order
+                       if pops[k].noise_std > 0]  # fmt: skip
+        self._ports = {k: b.pop_slices[k] for k in b.order if pops[k].input_port}
+        self._spike_bufs: dict[str, tuple[slice, _SpikeBuffer]] = {}
+        self._samples: dict[str, tuple[list[int], list[np.ndarray]]] = {}
+        for name, probe in network.probes.items():
+            if probe.kind == "spikes":
+                sl = b.pop_slices[probe.target]
+                self._spike_bufs[name] = (sl, _SpikeBuffer(sl.stop - sl.start))
+            else:
+                self._samples[name] = ([], [])
+
+    # ---- stepping ------------------------------------------------------------------------
+    def _apply_inputs(self, inputs: dict[str, np.ndarray] | None) -> list[slice]:
+        if not inputs:
+            return []
+        used = []
+        ext = self.built.ext
+        for name, value in inputs.items():
+            if name not in self._ports:
+                pops = self.network.populations
+                why = ("has input_port=False; set input_port=True" if name in pops
+                       else f"is not a population{suggest(name, pops)}")  # fmt: skip
+                raise ValidationError(f"Simulator.step: input {name!r} {why}")
+            sl = self._ports[name]
+            arr = np.asarray(value, dtype=np.float64)
+            size = sl.stop - sl.start
+            if arr.shape not in ((size,), ()):
+                raise ValidationError(
+                    f"Simulator.step: input {name!r} has shape {arr.shape}; population "
+                    f"{name!r} needs ({size},) (or a scalar)"
+                )
+            if not np.all(np.isfinite(arr)):
+                raise ValidationError(f"Simulator.step: input {name!r} contains NaN or inf")
+            ext[sl] = arr
+            used.append(sl)
+        return used
+
+    def step(self, inputs: dict[str, np.ndarray] | None = None) -> None:
+        """Advance one tick; ``inputs`` maps input-port populations to their current."""
+        used = self._apply_inputs(inputs)
+        noise = self.built.noise
+        for sl, std in self._noisy:
+            noise[sl] = std * self.rng.standard_normal(sl.stop - sl.start)
+        self._backend.step(self.tick)
+        ext = self.built.ext
+        for sl in used:
+            ext[sl] = 0.0
+        self._record()
+        self.tick += 1
+
+    def run(self, n_ticks: int, inputs: dict[str, np.ndarray] | None = None) -> None:
+        """``n_ticks`` steps with the same ``inputs`` every tick."""
+        for _ in range(int(n_ticks)):
+            self.step(inputs)
+
+    def _record(self) -> None:
+        t = self.tick
+        spiked = self.built.spiked
+        for sl, buf in self._spike_bufs.values():
+            idx = np.flatnonzero(spiked[sl])
+            if idx.size:
+                buf.append(t, idx)
+        for name, (ticks, values) in self._samples.items():
+            probe = self.network.probes[name]
+            if t % probe.every:
+                continue
+            if probe.kind == "voltage":
+                val = self.voltage(probe.target)
+            elif probe.kind == "trace":
+                val = self.trace(probe.target)
+            else:
+                val = self.weights(probe.target)
+            ticks.append(t)
+            values.append(val.copy())
+
+    # ---- reading -------------------------------------------------------------------------
+    def _slice(self, pop: str) -> slice:
+        try:
+            return self.built.pop_slices[pop]
+        except KeyError:
+            raise ValidationError(
+                f"population {pop!r} is not in the network{suggest(pop, self.built.pop_slices)}"
+            ) from None
+
+    def _proj(self, name: str):
+        try:
+            return self.built.projections[name]
+        except KeyError:
+            raise ValidationError(
+                f"projection {name!r} is not in the network{suggest(name, self.built.projections)}"
+            ) from None
+
+    def spikes(self, pop: str) -> np.ndarray:
+        """Which neurons of ``pop`` fired this (the last computed) tick (a copy)."""
+        return self.built.spiked[self._slice(pop)].copy()
+
+    def voltage(self, pop: str) -> np.ndarray:
+        """Membrane voltages of ``pop`` (a live view)."""
+        return self.built.v[self._slice(pop)]
+
+    def trace(self, projection: str) -> np.ndarray:
+        """The trace a projection's current is computed from (a live view)."""
+        ch = self.built.channels[self._proj(projection).channel]
+        return self.built.x[ch.start : ch.start + ch.size]
+
+    def weights(self, projection: str) -> np.ndarray:
+        """The live ``(pre, post)`` weight block (a view; writing it changes the run)."""
+        self._proj(projection)
+        return self.built.weight_block(projection)
+
+    def synapses(self, projection: str) -> np.ndarray:
+        """Bool ``(pre, post)`` mask of existing synapses."""
+        p = self._proj(projection)
+        if p.plastic >= 0:
+            return self.built.mask_block(projection, "exists").copy()
+        return self.built.weight_block(projection) != 0
+
+    def n_synapses(self, projection: str) -> int:
+        return int(np.count_nonzero(self.synapses(projection)))
+
+    @property
+    def data(self) -> dict[str, SpikeRecord | tuple[np.ndarray, np.ndarray]]:
+        """Probe recordings by probe name."""
+        out: dict[str, SpikeRecord | tuple[np.ndarray, np.ndarray]] = {}
+        for name, (_, buf) in self._spike_bufs.items():
+            out[name] = buf.record()
+        for name, (ticks, values) in self._samples.items():
+            out[name] = (np.array(ticks, np.int64), np.array(values))
+        return out
+
+    # ---- state ---------------------------------------------------------------------------
+    def get_state(self) -> SimState:
+        b = self.built
+        arrays = {k: getattr(b, k).copy() for k in _ARRAYS}
+        return SimState(**arrays, tick=self.tick, rng_state=_copy_state(self.rng))
+
+    def set_state(self, state: SimState) -> None:
+        b = self.built
+        for k in _ARRAYS:
+            live, new = getattr(b, k), np.asarray(getattr(state, k))
+            if new.shape != live.shape:
+                raise SimulationError(
+                    f"Simulator.set_state: {k} has shape {new.shape} but this network needs "
+                    f"{live.shape}; the state comes from a different network"
+                )
+            live[...] = new
+        self.tick = int(state.tick)
+        self.rng.bit_generator.state = _copy_state_dict(state.rng_state)
+
+    def save(self, path: str | PathLike) -> Path:
+        """Write the state to an ``.npz`` file; returns the path written."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_suffix(path.suffix + ".npz")
+        s = self.get_state()
+        arrays = {k: getattr(s, k) for k in _ARRAYS}
+        np.savez(path, **arrays, tick=np.int64(s.tick), rng_state=np.array(json.dumps(s.rng_state)))
+        return path
+
+    def restore(self, path: str | PathLike) -> None:
+        """Load a state written by :meth:`save` into this simulator."""
+        with np.load(Path(path), allow_pickle=False) as z:
+            missing = [k for k in (*_ARRAYS, "tick", "rng_state") if k not in z.files]
+            if missing:
+                raise SimulationError(f"{path}: not a Gridbot simulator state (no {missing})")
+            state = SimState(**{k: z[k] for k in _ARRAYS}, tick=int(z["tick"]),
+                             rng_state=json.loads(str(z["rng_state"])))  # fmt: skip
+        self.set_state(state)
+
+    @classmethod
+    def load(cls, path: str | PathLike, network: Network, backend: str = "numba",
+             seed: int = 0) -> Simulator:  # fmt: skip
+        """A new simulator of ``network`` continuing from the state saved at ``path``."""
+        sim = cls(network, backend=backend, seed=seed)
+        sim.restore(path)
+        return sim
+
+
+def _copy_state(rng: np.random.Generator) -> dict:
+    return _copy_state_dict(rng.bit_generator.state)
+
+
+def _copy_state_dict(state: dict) -> dict:
+    return json.loads(json.dumps(state))
+
+
+__all__ = ["BACKENDS", "SimState", "Simulator", "SpikeRecord"]
