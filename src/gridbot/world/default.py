@@ -1,0 +1,124 @@
+"""The default world: a double T-maze (drawing and dimensions in ``docs/world.md``).
+
+The free space is the union of five corridors of clear width ``W = 1.1 m``:
+
+* the stem, x in [-0.55, 0.55], y in [0, 1.9] (the robot starts at its bottom, facing +y);
+* the first T's cross bar, x in [-1.85, 1.85], y in [1.9, 3.0];
+* two second Ts, vertical bars x in [-2.95, -1.85] and [1.85, 2.95], y in [0, 4.9],
+  whose four arm ends carry the goals: red (top left), green (top right),
+  blue (bottom left), yellow (bottom right).
+
+Walls are 0.05 m thick and 0.5 m high and sit outside the free space, so the walls'
+outer boxes span x in [-3.0, 3.0], y in [-0.05, 4.95]: 6.0 m x 5.0 m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gridbot.world.model import Goal, Maze, Pose, Robot, Wall
+
+WIDTH = 1.1
+THICKNESS = 0.05
+HEIGHT = 0.5
+
+#: The free-space outline, counter-clockwise, starting at the stem's bottom left.
+OUTLINE: tuple[tuple[float, float], ...] = (
+    (-0.55, 0.0),
+    (0.55, 0.0),
+    (0.55, 1.9),
+    (1.85, 1.9),
+    (1.85, 0.0),
+    (2.95, 0.0),
+    (2.95, 4.9),
+    (1.85, 4.9),
+    (1.85, 3.0),
+    (-1.85, 3.0),
+    (-1.85, 4.9),
+    (-2.95, 4.9),
+    (-2.95, 0.0),
+    (-1.85, 0.0),
+    (-1.85, 1.9),
+    (-0.55, 1.9),
+)
+
+NAMES = (
+    "stem_end",
+    "stem_right",
+    "bar_bottom_right",
+    "right_inner_low",
+    "yellow_end",
+    "right_outer",
+    "green_end",
+    "right_inner_high",
+    "bar_top",
+    "left_inner_high",
+    "red_end",
+    "left_outer",
+    "blue_end",
+    "left_inner_low",
+    "bar_bottom_left",
+    "stem_left",
+)
+
+
+def walls_from_outline(
+    outline, thickness: float = THICKNESS, height: float = HEIGHT, names=()
+) -> tuple[Wall, ...]:
+    """Walls around a counter-clockwise free-space polygon of axis-parallel or oblique
+    edges: each edge becomes a wall just outside the polygon, lengthened by half the
+    thickness at convex corners so corners are closed (reflex corners overlap already)."""
+    p = np.asarray(outline, dtype=float)
+    n = len(p)
+    walls = []
+    for k in range(n):
+        a, b = p[k], p[(k + 1) % n]
+        prev, nxt = p[k - 1], p[(k + 2) % n]
+        d = (b - a) / np.linalg.norm(b - a)
+        outward = np.array([d[1], -d[0]])  # right of a CCW edge points out
+        convex_a = _cross(a - prev, b - a) > 0
+        convex_b = _cross(b - a, nxt - b) > 0
+        ea = thickness / 2 if convex_a else 0.0
+        eb = thickness / 2 if convex_b else 0.0
+        off = outward * thickness / 2
+        start = a - d * ea + off
+        end = b + d * eb + off
+        name = names[k] if k < len(names) else f"wall{k}"
+        walls.append(
+            Wall(
+                (round(start[0], 9), round(start[1], 9)),
+                (round(end[0], 9), round(end[1], 9)),
+                thickness,
+                height,
+                name,
+            )
+        )
+    return tuple(walls)
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def _goal(walls: tuple[Wall, ...], name: str, colour: str) -> Goal:
+    """A patch over the whole inner face of an end wall (inside the corridor)."""
+    index = next(i for i, w in enumerate(walls) if w.name == name)
+    w = walls[index]
+    # end walls were lengthened by t/2 at both (convex) corners: the corridor face is
+    # the middle WIDTH of the wall
+    s0 = (w.length - WIDTH) / 2
+    # the free space is on the left of a CCW outline edge, the wall sits to its right, so
+    # the free-facing face of the wall is its left face (side +1)
+    return Goal(colour, index, (round(s0, 9), round(s0 + WIDTH, 9)), side=1)
+
+
+def double_t_maze() -> Maze:
+    walls = walls_from_outline(OUTLINE, THICKNESS, HEIGHT, NAMES)
+    goals = (
+        _goal(walls, "red_end", "red"),
+        _goal(walls, "green_end", "green"),
+        _goal(walls, "blue_end", "blue"),
+        _goal(walls, "yellow_end", "yellow"),
+    )
+    start = Pose(0.0, 0.35, np.pi / 2)
+    return Maze(walls, start, goals, Robot(), name="double-T maze", source="Maze.default()")

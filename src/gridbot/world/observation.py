@@ -1,0 +1,70 @@
+"""What the robot senses each tick, and the depth-scan geometry.
+
+Scan semantics follow ROS ``sensor_msgs/LaserScan``: ``scan[i]`` is the distance (m) from
+the scan origin (robot centre, ``scan_height`` above the floor) to the first wall or goal
+patch along ray ``i``; ``+inf`` when nothing is hit within ``range_max``; ``NaN`` when the
+reading is invalid (closer than ``range_min``, vision off, a dropped ray or frame).
+``colour[i]`` is the goal colour id hit by ray ``i`` (0 red, 1 green, 2 blue, 3 yellow,
+see :data:`~gridbot.world.model.GOAL_COLOURS`), ``-1`` for a plain wall, no return or an
+invalid reading.
+
+Ray angles (rad) ascend from ``-fov/2`` to ``+fov/2`` relative to the heading,
+counter-clockwise positive: ray 0 looks furthest to the robot's right, the last ray
+furthest to its left.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gridbot.errors import ValidationError
+
+
+@dataclass(frozen=True)
+class ScanConfig:
+    """The depth scan cut from the RGB-D camera's field of view."""
+
+    fov_deg: float = 58.0
+    n_rays: int = 64
+    range_min: float = 0.1
+    range_max: float = 4.0
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.n_rays, int) and self.n_rays >= 1):
+            raise ValidationError(
+                f"ScanConfig.n_rays: must be an integer >= 1 (got {self.n_rays!r})"
+            )
+        if not 0 < self.fov_deg < 180:
+            raise ValidationError(f"ScanConfig.fov_deg: must be in (0, 180) (got {self.fov_deg!r})")
+        if not 0 <= self.range_min < self.range_max < math.inf:
+            raise ValidationError(
+                "ScanConfig: need 0 <= range_min < range_max < inf "
+                f"(got {self.range_min!r}, {self.range_max!r})"
+            )
+
+    @property
+    def fov(self) -> float:
+        return math.radians(self.fov_deg)
+
+    def angles(self) -> np.ndarray:
+        """Ray angles (rad), ascending, counter-clockwise positive, relative to heading."""
+        if self.n_rays == 1:
+            return np.zeros(1)
+        return np.linspace(-self.fov / 2, self.fov / 2, self.n_rays)
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """One tick's sensing. The true pose is never part of it (see ``true_pose()``)."""
+
+    scan: np.ndarray  # float64 (n_rays,), LaserScan semantics
+    colour: np.ndarray  # int64 (n_rays,), goal colour id or -1
+    odometry: np.ndarray  # float64 (2,): measured (v m/s, omega rad/s), noise applied
+    tick: int  # ticks since reset (10 ms each)
+    new_collisions: int = 0  # contact onsets robot-wall in this tick (0 or 1)
+    clipped: bool = False  # the command was clipped to the robot's limits
+    vision: bool = True  # False when a wrapper switched vision off
+    frame_dropped: bool = False  # True when a wrapper dropped this frame
