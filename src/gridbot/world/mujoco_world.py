@@ -186,6 +186,10 @@ class MazeWorld:
         return list(self._collisions)
 
     @property
+    def unwrapped(self) -> MazeWorld:
+        return self
+
+    @property
     def time(self) -> float:
         return self.tick * TICK
 
