@@ -155,10 +155,12 @@ class MazeWorld:
             self.model, self.data, pnt, vec.reshape(-1), self._groups, 1,
             self._robot_body, geomid, dist, None, n, cfg.range_max,
         )  # fmt: skip
-        near = dist < cfg.range_min  # includes -1 (no hit)
-        scan = np.where(geomid < 0, np.inf, np.where(near, np.nan, dist))
+        # mj_multiRay's cutoff only prunes geoms by their bounding volume: cap here
+        far = (geomid < 0) | (dist > cfg.range_max)
+        near = dist < cfg.range_min  # includes -1 (no hit), overridden by far
+        scan = np.where(far, np.inf, np.where(near, np.nan, dist))
         colour = self._colour_lut[geomid]
-        colour[near] = -1
+        colour[near | far] = -1
         return scan, colour
 
     def scan_at(self, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
