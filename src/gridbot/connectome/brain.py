@@ -1,0 +1,192 @@
+"""``Brain``: the connectome running in the loop (encoders in, motor decoding out).
+
+>>> from gridbot.connectome import Brain
+>>> brain = Brain(backend="numpy")
+>>> brain.reset(heading_deg=90.0, position=(0.0, 0.3))
+>>> v, omega = brain.step(scan, colour, (0.1, 0.0), decision_drive, recruit_drive=0.0)
+... # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gridbot.connectome import decode
+from gridbot.connectome.connectome import Connectome
+from gridbot.connectome.encode import Encoder, EncoderStats
+from gridbot.connectome.grid import cell_index
+from gridbot.connectome.head_direction import CCW, CW
+from gridbot.connectome.motor import AMC_CCW, AMC_CW
+from gridbot.engine import Simulator
+from gridbot.errors import SimulationError, ValidationError
+
+
+@dataclass
+class Recruitment:
+    """PC recruitment log: ``events`` rows are (tick, pc, type 0/1)."""
+
+    events: list[tuple[int, int, int]] = field(default_factory=list)
+    exhausted: int = 0  # a relay fired but no free PC was left
+
+    @property
+    def n_pc0(self) -> int:
+        return sum(1 for e in self.events if e[2] == 0)
+
+    @property
+    def n_pc1(self) -> int:
+        return sum(1 for e in self.events if e[2] == 1)
+
+
+@dataclass
+class BrainState:
+    sim: object
+    motor_trace: np.ndarray
+    stats: EncoderStats
+    recruitment: Recruitment
+    token_prev: int
+    centre: tuple[float, float]
+
+
+class Brain:
+    """Run ``connectome`` on the engine: ``reset(heading_deg, position)`` then ``step``.
+
+    ``step(scan, colour, odometry, decision_drive, recruit_drive) -> (v, omega)``:
+    scan/colour per ray (see :mod:`~gridbot.connectome.encode`), odometry ``(v, omega)``,
+    ``decision_drive`` (n_sdc,) graded drive to the step decision cells, ``recruit_drive``
+    (>= 0.5 asks for a PC1 where no PC fires). Vision off = a scan of NaN.
+    """
+
+    def __init__(self, connectome: Connectome | None = None, backend: str = "numba",
+                 seed: int = 0, n_rays: int = 64, ray_angles_deg=None) -> None:  # fmt: skip
+        self.conn = connectome if connectome is not None else Connectome()
+        self.sim = Simulator(self.conn.network, backend=backend, seed=seed)
+        self.encoder = Encoder(self.conn, n_rays=n_rays, ray_angles_deg=ray_angles_deg)
+        cfg = self.conn.config
+        self._initial = self.sim.get_state()
+        self._decay = math.exp(-cfg.dt / cfg.motor.tau_readout) if cfg.motor.tau_readout else 0
+        self.motor_trace = np.zeros(3)  # LMC, AMC CW, AMC CCW
+        self.recruitment = Recruitment()
+        self.centre = (0.0, 0.0)
+        self._token_prev = -1
+        b = self.sim.built
+        self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc")}
+        self._spiked = b.spiked
+        deg_max = 360.0 / cfg.head_direction.n_cells
+        self._omega_max = min(cfg.motor.max_omega, math.radians(deg_max) / cfg.dt)
+        self.n_sdc = cfg.step.n_directions
+        self._ready = False
+
+    # ---- episode ---------------------------------------------------------------------
+    def reset(self, heading_deg: float = 90.0, position=(0.0, 0.0)) -> None:
+        """A fresh brain (initial state, no learned synapses) calibrated to the start
+        pose: one calibration tick lights the HDC cell, the GC discs and the token."""
+        conn, sim = self.conn, self.sim
+        sim.set_state(copy.deepcopy(self._initial))
+        self.encoder.reset()
+        self.motor_trace[:] = 0.0
+        self.recruitment = Recruitment()
+        x, y = (float(position[0]), float(position[1]))
+        self.centre = (x, y)
+        deg = conn.deg_per_hdc
+        h = float(heading_deg) / deg
+        c = round(h)
+        r = h - c
+        v = sim.voltage("rot")
+        v[CCW], v[CW] = (0.5 + r) * deg, (0.5 - r) * deg
+        n = conn.n_side
+        inputs = {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
+        inputs["hdc"][c % conn.hdc_deg.size] = 1.0
+        inputs["token"][0] = 1.0
+        vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
+        for k, name in enumerate(conn.gc_layers):
+            phase = np.array([x, y]) / conn.gc_width[k]
+            cell = np.floor(phase + 0.5).astype(np.int64)
+            res = phase - cell
+            vx[2 * k], vx[2 * k + 1] = 0.5 + res[0], 0.5 - res[0]
+            vy[2 * k], vy[2 * k + 1] = 0.5 + res[1], 0.5 - res[1]
+            pat = np.zeros(n * n)
+            pat[cell_index(cell[0] + conn.disc[:, 0], cell[1] + conn.disc[:, 1], n)] = 1.0
+            inputs[name] = pat
+        sim.step(inputs)
+        self._token_prev = 0
+        self._ready = True
+
+    def step(self, scan: np.ndarray, colour: np.ndarray, odometry, decision_drive=None,
+             recruit_drive: float = 0.0) -> tuple[float, float]:  # fmt: skip
+        """One 10 ms tick; returns the motor command ``(v, omega)``."""
+        if not self._ready:
+            raise SimulationError("Brain.step: call reset(heading_deg, position) first")
+        enc = self.encoder
+        d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
+        inputs = {"speed": d, "rot": rot, "sbc": enc.scan(scan), "gdc": enc.colour(colour, scan)}
+        if decision_drive is not None:
+            dd = np.asarray(decision_drive, dtype=float)
+            if dd.shape != (self.n_sdc,):
+                raise ValidationError(
+                    f"Brain.step: decision_drive must have shape ({self.n_sdc},) (got {dd.shape})"
+                )
+            inputs["sdc"] = dd * self.conn.config.step.drive_gain
+        if recruit_drive:
+            inputs["relay1"] = float(recruit_drive)
+        self.sim.step(inputs)
+        self._after_tick()
+        return self.command()
+
+    def _after_tick(self) -> None:
+        sp, sl = self._spiked, self._sl
+        if sp[sl["relay0"]][0] or sp[sl["relay1"]][0]:
+            if self._token_prev >= 0:
+                kind = 0 if sp[sl["relay0"]][0] else 1
+                self.recruitment.events.append((self.sim.tick - 1, self._token_prev, kind))
+            else:
+                self.recruitment.exhausted += 1
+        tok = np.flatnonzero(sp[sl["token"]])
+        self._token_prev = int(tok[0]) if tok.size else -1
+        amc = sp[sl["amc"]]
+        s = np.array([sp[sl["lmc"]][0], amc[AMC_CW], amc[AMC_CCW]], dtype=float)
+        self.motor_trace *= self._decay
+        self.motor_trace += s
+
+    def command(self) -> tuple[float, float]:
+        """The linear motor readout of the smoothed LMC / AMC activity, clipped."""
+        m = self.conn.config.motor
+        x = self.motor_trace * (1.0 - self._decay)
+        v = min(max(m.kv * x[0], 0.0), m.max_v)
+        w = m.komega * (x[2] - x[1])
+        return v, max(-self._omega_max, min(self._omega_max, w))
+
+    # ---- reading ---------------------------------------------------------------------
+    def spikes(self, population: str) -> np.ndarray:
+        """Which cells of ``population`` fired on the last tick."""
+        return self.sim.spikes(population)
+
+    def last_spikes(self) -> dict[str, np.ndarray]:
+        return {p: self.sim.spikes(p) for p in self.conn.populations}
+
+    def heading_deg(self) -> float:
+        return decode.heading_deg(self.conn, self.sim)
+
+    def position(self) -> np.ndarray:
+        return decode.position(self.conn, self.sim, self.centre)
+
+    @property
+    def stats(self) -> EncoderStats:
+        return self.encoder.stats
+
+    def get_state(self) -> BrainState:
+        return BrainState(self.sim.get_state(), self.motor_trace.copy(),
+                          copy.deepcopy(self.encoder.stats), copy.deepcopy(self.recruitment),
+                          self._token_prev, self.centre)  # fmt: skip
+
+    def set_state(self, state: BrainState) -> None:
+        self.sim.set_state(state.sim)
+        self.motor_trace[:] = state.motor_trace
+        self.encoder.stats = copy.deepcopy(state.stats)
+        self.recruitment = copy.deepcopy(state.recruitment)
+        self._token_prev = state.token_prev
+        self.centre = state.centre
+        self._ready = True

@@ -1,0 +1,319 @@
+"""Every size, gain and time constant of the connectome, in one validated configuration.
+
+``ConnectomeConfig()`` is the default connectome; ``ConnectomeConfig.from_dict(d)`` and
+``ConnectomeConfig.from_yaml(path)`` override any subset. Unknown keys are errors with a
+close-name suggestion; bad values name the field, the value and the fix.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field, fields
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+from gridbot.errors import ConfigTypeError, ValidationError, check_keys
+
+
+def _num(where: str, value: Any, *, low: float | None = None, high: float | None = None,
+         open_low: bool = False, integer: bool = False) -> None:  # fmt: skip
+    kinds = (int,) if integer else (int, float)
+    if isinstance(value, bool) or not isinstance(value, kinds):
+        raise ConfigTypeError(
+            f"{where}: must be {'an integer' if integer else 'a number'} (got {value!r})"
+        )
+    if not math.isfinite(value):
+        raise ValidationError(f"{where}: must be finite (got {value!r})")
+    if low is not None and (value <= low if open_low else value < low):
+        raise ValidationError(
+            f"{where}: must be {'>' if open_low else '>='} {low} (got {value!r}); "
+            f"give a value {'above' if open_low else 'of at least'} {low}"
+        )
+    if high is not None and value > high:
+        raise ValidationError(f"{where}: must be <= {high} (got {value!r}); give a smaller value")
+
+
+class _Section:
+    """Base of the per-layer sections: ``_checks`` lists (field, kwargs for _num)."""
+
+    _checks: tuple[tuple[str, dict], ...] = ()
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for fld, kw in self._checks:
+            _num(f"{name}.{fld}", getattr(self, fld), **kw)
+        self._extra()
+
+    def _extra(self) -> None:
+        pass
+
+
+POS = {"low": 0, "open_low": True}
+NONNEG = {"low": 0}
+PROB = {"low": 0, "open_low": True, "high": 1}
+
+
+@dataclass(frozen=True)
+class OdometryConfig(_Section):
+    """Speed cell and CW/CCW rotation cells (exact integrate-and-fire counters).
+
+    distance_per_spike: metres of travel per speed-cell spike (max speed = this / dt).
+    The rotation cells count one degree of turn per spike (the HDC ring has 360 cells).
+    """
+
+    distance_per_spike: float = 0.004
+    _checks = (("distance_per_spike", POS),)
+
+
+@dataclass(frozen=True)
+class HeadDirectionConfig(_Section):
+    n_cells: int = 360
+    _checks = (("n_cells", {"low": 8, "integer": True}),)
+
+    def _extra(self) -> None:
+        if 360 % self.n_cells:
+            raise ValidationError(
+                f"HeadDirectionConfig.n_cells: must divide 360 (got {self.n_cells}); try 360"
+            )
+
+
+@dataclass(frozen=True)
+class GridConfig(_Section):
+    """Grid-cell layers: one n_side x n_side torus per spacing (metres)."""
+
+    spacings: tuple[float, ...] = (0.25, 0.55, 1.0)
+    n_side: int = 10
+    bump_radius: float = 2.0  # cells; 2.0 lights 13 cells
+    turn_inhibition: float = 2.0  # x-integrator -> y-integrator hold, in thresholds
+    _checks = (
+        ("n_side", {"low": 3, "integer": True}),
+        ("bump_radius", NONNEG),
+        ("turn_inhibition", {"low": 2}),
+    )
+
+    def _extra(self) -> None:
+        if not isinstance(self.spacings, tuple) or not self.spacings:
+            raise ConfigTypeError(
+                f"GridConfig.spacings: must be a non-empty list of metres (got {self.spacings!r})"
+            )
+        for s in self.spacings:
+            _num("GridConfig.spacings[]", s, **POS)
+        if self.bump_radius >= self.n_side / 2:
+            raise ValidationError(
+                f"GridConfig.bump_radius: {self.bump_radius} cells covers the whole "
+                f"{self.n_side}x{self.n_side} torus; use less than {self.n_side / 2}"
+            )
+
+    @property
+    def cell_widths(self) -> tuple[float, ...]:
+        return tuple(s / self.n_side for s in self.spacings)
+
+
+@dataclass(frozen=True)
+class SensoryConfig(_Section):
+    """SBC: 1-degree angle-offset bins over the field of view x distance bands."""
+
+    fov_deg: float = 58.0
+    band_edges: tuple[float, ...] = (0.1, 0.35, 0.7, 1.5, 4.0)
+    _checks = (("fov_deg", {"low": 2, "high": 358}),)
+
+    def _extra(self) -> None:
+        e = self.band_edges
+        if not isinstance(e, tuple) or len(e) < 2:
+            raise ConfigTypeError(
+                f"SensoryConfig.band_edges: need at least 2 increasing distances (got {e!r})"
+            )
+        for v in e:
+            _num("SensoryConfig.band_edges[]", v, **POS)
+        if any(b <= a for a, b in zip(e, e[1:], strict=False)):
+            raise ValidationError(
+                f"SensoryConfig.band_edges: must increase strictly (got {list(e)})"
+            )
+
+    @property
+    def half_fov(self) -> int:
+        return int(math.floor(self.fov_deg / 2))
+
+    @property
+    def n_offsets(self) -> int:
+        return 2 * self.half_fov + 1
+
+    @property
+    def n_bands(self) -> int:
+        return len(self.band_edges) - 1
+
+
+@dataclass(frozen=True)
+class BorderConfig(_Section):
+    """BC: allocentric border directions; PC -> BC STDP gated by the visual BC."""
+
+    n_directions: int = 36
+    A: float = 0.25
+    wmax: float = 1.0
+    tau_pre: float = 0.02
+    threshold: float = 0.5
+    _checks = (
+        ("n_directions", {"low": 4, "integer": True}),
+        ("A", PROB),
+        ("wmax", POS),
+        ("tau_pre", NONNEG),
+        ("threshold", POS),
+    )
+
+
+@dataclass(frozen=True)
+class PlaceConfig(_Section):
+    """PC pool, token chain, recruitment relays; field fractions set the field sizes.
+
+    pc0_fraction / pc1_fraction: a PC fires where at least this fraction of the GC cells
+    it learned at recruitment are active (PC0 border cells: smaller fields).
+    """
+
+    n_cells: int = 500
+    pc0_fraction: float = 0.9
+    pc1_fraction: float = 0.8
+    threshold: float = 1.0
+    _checks = (
+        ("n_cells", {"low": 1, "integer": True}),
+        ("pc0_fraction", PROB),
+        ("pc1_fraction", PROB),
+        ("threshold", POS),
+    )
+
+
+@dataclass(frozen=True)
+class GoalConfig(_Section):
+    n_colours: int = 4
+    A: float = 0.25
+    wmax: float = 1.0
+    tau_pre: float = 0.02
+    threshold: float = 0.5
+    _checks = (
+        ("n_colours", {"low": 1, "integer": True}),
+        ("A", PROB),
+        ("wmax", POS),
+        ("tau_pre", NONNEG),
+        ("threshold", POS),
+    )
+
+
+@dataclass(frozen=True)
+class StepConfig(_Section):
+    """SDC winner-take-all over n directions; BC d blocks direction s within block_deg."""
+
+    n_directions: int = 8
+    tau_m: float = 0.02
+    drive_gain: float = 1.0
+    w_self: float = 1.0
+    w_inhibit: float = 2.0
+    block_deg: float = 30.0
+    block_weight: float = 10.0
+    _checks = (
+        ("n_directions", {"low": 2, "integer": True}),
+        ("tau_m", POS),
+        ("drive_gain", POS),
+        ("w_self", NONNEG),
+        ("w_inhibit", NONNEG),
+        ("block_deg", {"low": 0, "high": 180}),
+        ("block_weight", NONNEG),
+    )
+
+
+@dataclass(frozen=True)
+class MotorConfig(_Section):
+    """HD down-sampling, LMC/AMC and the linear (v, omega) readout."""
+
+    n_fine: int = 36
+    kv: float = 0.2
+    komega: float = 1.0
+    tau_readout: float = 0.05
+    max_v: float = 0.3
+    max_omega: float = 1.5
+    _checks = (
+        ("n_fine", {"low": 2, "integer": True}),
+        ("kv", NONNEG),
+        ("komega", NONNEG),
+        ("tau_readout", NONNEG),
+        ("max_v", POS),
+        ("max_omega", POS),
+    )
+
+
+_SECTIONS: dict[str, type] = {
+    "odometry": OdometryConfig,
+    "head_direction": HeadDirectionConfig,
+    "grid": GridConfig,
+    "sensory": SensoryConfig,
+    "border": BorderConfig,
+    "place": PlaceConfig,
+    "goal": GoalConfig,
+    "step": StepConfig,
+    "motor": MotorConfig,
+}
+
+
+@dataclass(frozen=True)
+class ConnectomeConfig:
+    """The whole connectome's parameters (defaults = the documented connectome)."""
+
+    dt: float = 0.01
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    head_direction: HeadDirectionConfig = field(default_factory=HeadDirectionConfig)
+    grid: GridConfig = field(default_factory=GridConfig)
+    sensory: SensoryConfig = field(default_factory=SensoryConfig)
+    border: BorderConfig = field(default_factory=BorderConfig)
+    place: PlaceConfig = field(default_factory=PlaceConfig)
+    goal: GoalConfig = field(default_factory=GoalConfig)
+    step: StepConfig = field(default_factory=StepConfig)
+    motor: MotorConfig = field(default_factory=MotorConfig)
+
+    def __post_init__(self) -> None:
+        _num("ConnectomeConfig.dt", self.dt, **POS)
+        for name, cls in _SECTIONS.items():
+            if not isinstance(getattr(self, name), cls):
+                raise ConfigTypeError(
+                    f"ConnectomeConfig.{name}: must be a {cls.__name__} "
+                    f"(got {type(getattr(self, name)).__name__})"
+                )
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None) -> ConnectomeConfig:
+        """Build from a nested dict; missing keys take their defaults."""
+        data = dict(data or {})
+        if not isinstance(data, dict):
+            raise ConfigTypeError(f"ConnectomeConfig: expected a mapping (got {type(data)})")
+        check_keys("ConnectomeConfig", data, ["dt", *_SECTIONS])
+        kwargs: dict[str, Any] = {}
+        if "dt" in data:
+            kwargs["dt"] = data["dt"]
+        for name, sec in _SECTIONS.items():
+            if name not in data:
+                continue
+            sub = data[name]
+            if not isinstance(sub, dict):
+                raise ConfigTypeError(f"ConnectomeConfig.{name}: expected a mapping (got {sub!r})")
+            allowed = [f.name for f in fields(sec)]
+            check_keys(f"ConnectomeConfig.{name}", sub, allowed)
+            vals = {k: tuple(v) if isinstance(v, list) else v for k, v in sub.items()}
+            kwargs[name] = sec(**vals)
+        return cls(**kwargs)
+
+    @classmethod
+    def from_yaml(cls, path: str | PathLike) -> ConnectomeConfig:
+        import yaml
+
+        p = Path(path)
+        if not p.exists():
+            raise ValidationError(f"ConnectomeConfig.from_yaml: no such file {str(p)!r}")
+        with p.open() as fh:
+            data = yaml.safe_load(fh) or {}
+        if not isinstance(data, dict):
+            raise ValidationError(f"{p}: the top level must be a mapping of sections")
+        return cls.from_dict(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        return {k: ({kk: list(vv) if isinstance(vv, tuple) else vv for kk, vv in v.items()}
+                    if isinstance(v, dict) else v) for k, v in out.items()}  # fmt: skip

@@ -1,0 +1,112 @@
+"""Assemble every layer into one engine :class:`~gridbot.engine.Network`.
+
+>>> from gridbot.connectome import Connectome
+>>> conn = Connectome()            # the default connectome
+>>> conn.network.n_neurons > 2000
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.goal import add_goal
+from gridbot.connectome.grid import add_grid, disc_offsets, gc_names
+from gridbot.connectome.head_direction import add_head_direction, add_odometry
+from gridbot.connectome.motor import add_motor
+from gridbot.connectome.place import add_place, field_weights
+from gridbot.connectome.sensory import add_border_learning, add_sensory
+from gridbot.engine import Network
+from gridbot.errors import ConfigTypeError
+
+
+@dataclass(frozen=True)
+class Layer:
+    """A named layer of the paper and the engine populations that implement it."""
+
+    name: str
+    populations: tuple[str, ...]
+    paper: str
+
+
+class Connectome:
+    """The navigational connectome: ``.network`` plus layer lists and index maps.
+
+    Index maps (all plain numpy, the same arrays the build uses):
+
+    - ``hdc_deg``: preferred heading of each HDC cell (degrees, CCW from +x);
+    - ``gc_layers``: the GC population names; ``gc_width[L]`` cell width (m),
+      ``disc``: bump offsets (cells);
+    - ``sbc_offsets_deg``, ``sbc_bands``: the SBC grid (band-major);
+    - ``bc_deg``, ``sdc_deg``: preferred allocentric directions;
+    - ``pc_projections``: ``{"pc0": [...], "pc1": [...]}`` the plastic GC -> PC projections.
+    """
+
+    def __init__(self, config: ConnectomeConfig | dict | None = None) -> None:
+        if config is None:
+            config = ConnectomeConfig()
+        elif isinstance(config, dict):
+            config = ConnectomeConfig.from_dict(config)
+        elif not isinstance(config, ConnectomeConfig):
+            raise ConfigTypeError(
+                f"Connectome: config must be a ConnectomeConfig, a dict or None "
+                f"(got {type(config).__name__})"
+            )
+        self.config = cfg = config
+        net = Network(dt=cfg.dt)
+        layers = [
+            Layer("odometry", tuple(add_odometry(net, cfg)), "speed cell, CW/CCW cells"),
+            Layer("hdc", tuple(add_head_direction(net, cfg)), "HDC ring"),
+            Layer("gc", tuple(add_grid(net, cfg)), "rectangular GC + velocity integrators"),
+            Layer("sensory", tuple(add_sensory(net, cfg)), "SBC, ABC, BC"),
+            Layer("place", tuple(add_place(net, cfg)), "PC pool, token chain, relays"),
+        ]
+        add_border_learning(net, cfg)
+        layers.append(Layer("goal", tuple(add_goal(net, cfg)), "GDC, GoalC"))
+        layers.append(Layer("motor", tuple(add_motor(net, cfg)), "SDC, HD8/HD36, LMC, AMC"))
+        self.network = net
+        self.layers: dict[str, Layer] = {lay.name: lay for lay in layers}
+        # ---- index maps
+        n_hd = cfg.head_direction.n_cells
+        self.deg_per_hdc = 360.0 / n_hd
+        self.hdc_deg = np.arange(n_hd) * self.deg_per_hdc
+        self.gc_layers = gc_names(cfg)
+        self.gc_width = np.array(cfg.grid.cell_widths)
+        self.gc_spacing = np.array(cfg.grid.spacings)
+        self.n_side = cfg.grid.n_side
+        self.disc = disc_offsets(cfg.grid.bump_radius)
+        s = cfg.sensory
+        self.sbc_offsets_deg = np.arange(-s.half_fov, s.half_fov + 1)
+        self.sbc_bands = np.array(s.band_edges)
+        self.bc_deg = np.arange(cfg.border.n_directions) * 360.0 / cfg.border.n_directions
+        self.sdc_deg = np.arange(cfg.step.n_directions) * 360.0 / cfg.step.n_directions
+        self.pc_projections = {
+            "pc0": [f"{g}_pc0" for g in self.gc_layers],
+            "pc1": [f"{g}_pc1" for g in self.gc_layers],
+        }
+        self.pc_wmax = dict(zip(("pc0", "pc1"), field_weights(cfg), strict=True))
+
+    @property
+    def populations(self) -> list[str]:
+        return list(self.network.populations)
+
+    @property
+    def n_neurons(self) -> int:
+        return self.network.n_neurons
+
+    def layer_sizes(self) -> dict[str, int]:
+        """Neurons per population, in layer order."""
+        pops = self.network.populations
+        return {p: pops[p].size for lay in self.layers.values() for p in lay.populations}
+
+    def unique_range(self) -> float:
+        """Per-axis range (m) over which the GC layers' joint code is unique."""
+        from fractions import Fraction
+        from math import lcm
+
+        fr = [Fraction(float(s)).limit_denominator(1000) for s in self.gc_spacing]
+        den = lcm(*[f.denominator for f in fr])
+        return float(lcm(*[int(f * den) for f in fr])) / den

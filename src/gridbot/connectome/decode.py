@@ -1,0 +1,166 @@
+"""Decoders for analysis: heading, position, place fields, recalled BC / GoalC maps.
+
+Everything reads the simulator's own arrays (spikes, voltages, ``sim.weights(...)``);
+responses at arbitrary positions use the GC pattern the network would hold there and
+the *learned* weights, the same arrays the simulator steps (RatInABox's
+``get_state(evaluate_at=...)`` idea), not a second model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gridbot.connectome.grid import cell_index
+from gridbot.connectome.head_direction import CCW, CW
+from gridbot.connectome.units import circular_diff
+
+
+def _circ_centre(idx: np.ndarray, n: int) -> float:
+    ang = 2 * np.pi * np.asarray(idx, float) / n
+    return float(np.angle(np.exp(1j * ang).mean()) * n / (2 * np.pi)) % n
+
+
+def heading_deg(conn, sim) -> float:
+    """Decoded heading (degrees in [0, 360)): active HDC cell + the rotation cells'
+    sub-degree charge; NaN when no HDC cell fires."""
+    active = np.flatnonzero(sim.spikes("hdc"))
+    if active.size == 0:
+        return float("nan")
+    deg = conn.deg_per_hdc
+    cell = _circ_centre(active, conn.hdc_deg.size) * deg
+    v = sim.voltage("rot")
+    ccw = v[CCW] + (deg if sim.spikes("rot")[CW] else 0.0)  # partner charge due next tick
+    return float((cell + ccw - 0.5 * deg) % 360.0)
+
+
+def grid_phases(conn, sim) -> np.ndarray:
+    """``(L, 2)`` continuous bump position of each GC layer, in cells (mod n_side)."""
+    n, L = conn.n_side, len(conn.gc_layers)
+    vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
+    sx, sy = sim.spikes("gc_vx"), sim.spikes("gc_vy")
+    K = conn.config.grid.turn_inhibition
+    out = np.full((L, 2), np.nan)
+    for k, name in enumerate(conn.gc_layers):
+        active = np.flatnonzero(sim.spikes(name))
+        if active.size == 0:
+            continue
+        ix, iy = np.divmod(active, n)
+        cx, cy = round(_circ_centre(ix, n)) % n, round(_circ_centre(iy, n)) % n
+        rx = vx[2 * k] + (1.0 if sx[2 * k + 1] else 0.0)
+        ry = vy[2 * k] + (1.0 if sy[2 * k + 1] else 0.0)
+        if sx[2 * k] or sx[2 * k + 1]:
+            ry += K  # held this tick, given back next tick
+        out[k] = ((cx + rx - 0.5) % n, (cy + ry - 0.5) % n)
+    return out
+
+
+def combine_phases(conn, phases: np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
+    """Position (m) from per-layer phases: the finest layer's reading, unwrapped by the
+    candidate that best agrees with the coarser layers, searched over the unique range
+    centred on ``centre``."""
+    n, width, lam = conn.n_side, conn.gc_width, conn.gc_spacing
+    R = conn.unique_range()
+    out = np.empty(2)
+    for ax in range(2):
+        p0 = phases[0, ax] * width[0]
+        lo = centre[ax] - R / 2
+        k0 = np.ceil((lo - p0) / lam[0])
+        cand = p0 + (k0 + np.arange(int(np.ceil(R / lam[0])) + 1)) * lam[0]
+        cost = np.zeros(cand.size)
+        for L in range(1, len(width)):
+            d = circular_diff(cand[:, None] / width[L], phases[L, ax], period=n)[:, 0]
+            cost += (d * width[L]) ** 2
+        out[ax] = cand[np.argmin(cost)]
+    return out
+
+
+def position(conn, sim, centre=(0.0, 0.0)) -> np.ndarray:
+    """Decoded ``(x, y)`` in metres (plus the speed cell's uncounted charge along the
+    decoded heading)."""
+    ph = grid_phases(conn, sim)
+    if np.isnan(ph).any():
+        return np.full(2, np.nan)
+    xy = combine_phases(conn, ph, centre)
+    h = np.deg2rad(heading_deg(conn, sim))
+    if np.isfinite(h):
+        xy += sim.voltage("speed")[0] * np.array([np.cos(h), np.sin(h)])
+    return xy
+
+
+def gc_pattern(conn, positions: np.ndarray) -> list[np.ndarray]:
+    """Per layer, the ``(k, n²)`` 0/1 GC activity the network holds at ``positions``."""
+    pos = np.atleast_2d(np.asarray(positions, float))
+    n = conn.n_side
+    out = []
+    for width in conn.gc_width:
+        c = np.floor(pos / width + 0.5).astype(np.int64)
+        pat = np.zeros((pos.shape[0], n * n))
+        rows = np.arange(pos.shape[0])[:, None]
+        idx = cell_index(c[:, :1] + conn.disc[None, :, 0], c[:, 1:] + conn.disc[None, :, 1], n)
+        pat[rows, idx] = 1.0
+        out.append(pat)
+    return out
+
+
+def pc_current(conn, sim, positions: np.ndarray) -> np.ndarray:
+    """``(k, n_pc)`` GC -> PC current at ``positions`` from the learned weights."""
+    pats = gc_pattern(conn, positions)
+    cur = 0.0
+    for k, name in enumerate(conn.gc_layers):
+        W = sim.weights(f"{name}_pc0") + sim.weights(f"{name}_pc1")
+        cur = cur + pats[k] @ W
+    return cur
+
+
+def pc_firing(conn, sim, positions: np.ndarray) -> np.ndarray:
+    return pc_current(conn, sim, positions) >= conn.config.place.threshold
+
+
+def pc_types(conn, sim) -> np.ndarray:
+    """Per PC: -1 not recruited, 0 PC0 (border), 1 PC1 (general)."""
+    out = np.full(conn.config.place.n_cells, -1)
+    for t, kind in ((0, "pc0"), (1, "pc1")):
+        has = np.zeros_like(out, dtype=bool)
+        for proj in conn.pc_projections[kind]:
+            has |= sim.synapses(proj).any(axis=0)
+        out[has] = t
+    return out
+
+
+def _recall(conn, sim, positions, proj: str, threshold: float) -> np.ndarray:
+    fire = pc_firing(conn, sim, positions).astype(float)
+    return fire @ sim.weights(proj) >= threshold
+
+
+def bc_recall(conn, sim, positions: np.ndarray) -> np.ndarray:
+    """``(k, n_bc)``: which BC fire from PC input alone (vision off) at ``positions``."""
+    return _recall(conn, sim, positions, "pc_bc", conn.config.border.threshold)
+
+
+def goal_recall(conn, sim, positions: np.ndarray) -> np.ndarray:
+    """``(k, n_goal)``: which GoalC fire from PC input alone at ``positions``."""
+    return _recall(conn, sim, positions, "pc_goalc", conn.config.goal.threshold)
+
+
+def place_fields(conn, sim, xs: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:
+    """Fields of the recruited PCs on the grid ``xs x ys``: ``pc`` (indices), ``type``,
+    ``area`` (m²), ``centre`` (m), ``blobs`` (connected components, 8-neighbourhood)."""
+    from scipy import ndimage
+
+    types = pc_types(conn, sim)
+    pcs = np.flatnonzero(types >= 0)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    pts = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    fire = np.zeros((pts.shape[0], pcs.size), bool)
+    for lo in range(0, pts.shape[0], 20000):
+        fire[lo : lo + 20000] = pc_firing(conn, sim, pts[lo : lo + 20000])[:, pcs]
+    cell = abs((xs[1] - xs[0]) * (ys[1] - ys[0])) if xs.size > 1 and ys.size > 1 else 0.0
+    blobs = np.zeros(pcs.size, np.int64)
+    centre = np.full((pcs.size, 2), np.nan)
+    for j in range(pcs.size):  # analysis only, not per tick
+        m = fire[:, j].reshape(gx.shape)
+        blobs[j] = ndimage.label(m, structure=np.ones((3, 3)))[1]
+        if m.any():
+            centre[j] = pts[fire[:, j]].mean(axis=0)
+    return {"pc": pcs, "type": types[pcs], "area": fire.sum(axis=0) * cell,
+            "centre": centre, "blobs": blobs}  # fmt: skip

@@ -1,0 +1,118 @@
+"""Encoders: one observation -> the input currents of the connectome's input ports.
+
+- ``scan`` (metres per ray, +inf no return, NaN invalid / vision off) -> ``sbc``;
+- ``colour`` (per ray: -1 none, 0..3 goal colour) -> ``gdc``;
+- ``odometry`` ``(v m/s, omega rad/s)`` -> ``speed`` and ``rot`` (signed, in the cells'
+  own units). What the counters cannot count (more than one spike per tick, or a negative
+  speed) is clipped and counted in :attr:`Encoder.stats`, never silently lost.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gridbot.errors import ValidationError
+
+
+@dataclass
+class EncoderStats:
+    """Counts of clipped inputs since the last reset."""
+
+    ticks: int = 0
+    speed_clipped: int = 0
+    speed_negative: int = 0
+    omega_clipped: int = 0
+    lost_distance: float = 0.0  # metres the speed cell could not count
+    lost_turn_deg: float = 0.0  # degrees the rotation cells could not count
+    extra: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "extra"}
+
+
+class Encoder:
+    """Observation -> input currents for ``connectome`` (see the module docstring).
+
+    ``ray_angles_deg``: angle of each ray (CCW positive, relative to heading); default
+    ``n_rays`` rays evenly from ``-fov/2`` to ``+fov/2``.
+    """
+
+    def __init__(self, connectome, n_rays: int = 64, ray_angles_deg=None) -> None:
+        self.conn = connectome
+        cfg = connectome.config
+        s = cfg.sensory
+        if ray_angles_deg is None:
+            ray_angles_deg = np.linspace(-s.fov_deg / 2, s.fov_deg / 2, n_rays)
+        self.ray_angles_deg = np.asarray(ray_angles_deg, dtype=float)
+        off = np.rint(self.ray_angles_deg).astype(np.int64)
+        self._offset = np.clip(off, -s.half_fov, s.half_fov) + s.half_fov
+        self._in_fov = np.abs(off) <= s.half_fov
+        self._edges = np.asarray(s.band_edges, dtype=float)
+        self.n_sbc = s.n_bands * s.n_offsets
+        self.n_offsets = s.n_offsets
+        self.n_colours = cfg.goal.n_colours
+        self.dt = cfg.dt
+        self.delta = cfg.odometry.distance_per_spike
+        self.deg_per_spike = 360.0 / cfg.head_direction.n_cells
+        self.stats = EncoderStats()
+
+    def reset(self) -> None:
+        self.stats = EncoderStats()
+
+    def _check(self, arr: np.ndarray, name: str) -> None:
+        if arr.shape != self.ray_angles_deg.shape:
+            raise ValidationError(
+                f"Encoder.{name}: expected {self.ray_angles_deg.size} rays (got shape "
+                f"{arr.shape}); build the Encoder with the sensor's ray angles"
+            )
+
+    def scan(self, scan: np.ndarray) -> np.ndarray:
+        """SBC currents: 1 for every (band, offset) bin holding a scan point."""
+        r = np.asarray(scan, dtype=float)
+        self._check(r, "scan")
+        out = np.zeros(self.n_sbc)
+        ok = np.isfinite(r) & (r >= self._edges[0]) & (r <= self._edges[-1]) & self._in_fov
+        if ok.any():
+            band = np.minimum(np.searchsorted(self._edges, r[ok], side="right") - 1,
+                              len(self._edges) - 2)  # fmt: skip
+            out[band * self.n_offsets + self._offset[ok]] = 1.0
+        return out
+
+    def colour(self, colour: np.ndarray, scan: np.ndarray | None = None) -> np.ndarray:
+        """GDC currents: 1 for each goal colour seen on some (valid) ray."""
+        c = np.asarray(colour)
+        self._check(c, "colour")
+        ok = (c >= 0) & (c < self.n_colours)
+        if scan is not None:
+            ok &= np.isfinite(np.asarray(scan, dtype=float))
+        out = np.zeros(self.n_colours)
+        out[c[ok].astype(np.int64)] = 1.0
+        return out
+
+    def odometry(self, v: float, omega: float) -> tuple[float, np.ndarray]:
+        """``(speed current, rot currents [CW, CCW])``, clipped to one spike per tick."""
+        st = self.stats
+        st.ticks += 1
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValidationError(
+                f"Encoder.odometry: v and omega must be finite (got {v}, {omega})"
+            )
+        d = v * self.dt
+        if d < 0:
+            st.speed_negative += 1
+            st.lost_distance += -d
+            d = 0.0
+        elif d > self.delta:
+            st.speed_clipped += 1
+            st.lost_distance += d - self.delta
+            d = self.delta
+        turn = math.degrees(omega) * self.dt
+        if abs(turn) > self.deg_per_spike:
+            st.omega_clipped += 1
+            clipped = math.copysign(self.deg_per_spike, turn)
+            st.lost_turn_deg += abs(turn - clipped)
+            turn = clipped
+        return d, np.array([-turn, turn])

@@ -1,0 +1,32 @@
+"""Goal detection cells (GDC) and goal cells (GoalC).
+
+- ``gdc`` (4): input port, 1 while goal colour c is seen on some ray.
+- ``goal_vis`` (4): ``GDC[c] (d0) x SBC_near[o] (d0)``, one tree per near offset: the goal
+  colour is seen while a border is near.
+- ``goalc`` (4): ``goal_vis`` (fixed) + ``pc`` (STDP, starts empty, gated by ``goal_vis``),
+  so after learning GC -> PC -> GoalC recalls the goal with vision off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.sensory import sbc_index
+from gridbot.connectome.units import threshold_unit
+from gridbot.engine import STDP, Multiply, Network, Projection
+
+
+def add_goal(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    dt, g, s = cfg.dt, cfg.goal, cfg.sensory
+    n = g.n_colours
+    net.add(threshold_unit("gdc", n, dt, input_port=True))
+    net.add(threshold_unit("goal_vis", n, dt))
+    offs = np.arange(-s.half_fov, s.half_fov + 1)
+    a_idx = np.tile(np.arange(n), (offs.size, 1))
+    net.add(Multiply("goal_from_gdc", "goal_vis", "gdc", a_idx, "sbc", sbc_index(0, offs, cfg)))
+    net.add(threshold_unit("goalc", n, dt, threshold=g.threshold))
+    net.add(Projection("goal_vis_goalc", "goal_vis", "goalc", np.eye(n) * 2 * g.threshold))
+    net.add(Projection("pc_goalc", "pc", "goalc", 1.0, plasticity=STDP(
+        A=g.A, wmax=g.wmax, tau_pre=g.tau_pre, start_empty=True, gate="goal_vis")))  # fmt: skip
+    return ["gdc", "goal_vis", "goalc"]

@@ -1,0 +1,90 @@
+"""Grid-cell layers: per layer a 10x10 torus ``gc{L}`` and its velocity integrators.
+
+- ``gc_vx`` (2 per layer: E, W) and ``gc_vy`` (N, S): signed counters in units of one
+  cell width. Input: ``speed (d0) x HDC[h] (d0)`` trees with weights ``max(±cos h, 0)``
+  (``sin`` for y) times ``distance_per_spike / cell_width``; the positive part excites one
+  partner and inhibits the other, and each spike gives its partner one threshold back next
+  tick, so the pair is an exact signed counter (see ``head_direction``).
+- Taking turns: an x spike inhibits the layer's y pair by ``turn_inhibition`` (d0) and
+  gives it back next tick (d1), so x and y shifts never happen in the same tick.
+- ``gc{L}``: memoryless, held by self-excitation (d1), shifted by
+  ``neighbour (d1) x integrator (d0)`` trees and left by ``self (d1) x integrator (d0)``
+  (inhibitory). The whole pattern (a disc with flanks) translates rigidly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.units import counter, identity, threshold_unit
+from gridbot.engine import Multiply, Network, Projection
+
+E, W, N, S = 0, 1, 0, 1  # offsets inside a layer's pair in gc_vx / gc_vy
+
+
+def cell_index(ix, iy, n: int):
+    """Flat index of torus cell ``(ix, iy)`` (x-major)."""
+    return (np.asarray(ix) % n) * n + (np.asarray(iy) % n)
+
+
+def disc_offsets(radius: float) -> np.ndarray:
+    """``(k, 2)`` integer offsets of the bump disc (``dx² + dy² <= radius²``)."""
+    r = int(np.floor(radius))
+    g = np.arange(-r, r + 1)
+    dx, dy = np.meshgrid(g, g, indexing="ij")
+    keep = dx**2 + dy**2 <= radius**2 + 1e-9
+    return np.stack([dx[keep], dy[keep]], axis=1)
+
+
+def gc_names(cfg: ConnectomeConfig) -> list[str]:
+    return [f"gc{k}" for k in range(len(cfg.grid.spacings))]
+
+
+def _drive(cfg: ConnectomeConfig, axis: str) -> tuple[np.ndarray, np.ndarray]:
+    """Exc and inh a-weights ``(n_hd, 2L)`` of the speed x HDC trees into one axis pair."""
+    n_hd = cfg.head_direction.n_cells
+    h = np.deg2rad(np.arange(n_hd) * 360.0 / n_hd)
+    comp = np.cos(h) if axis == "x" else np.sin(h)
+    comp = np.where(np.abs(comp) < 1e-12, 0.0, comp)
+    L = len(cfg.grid.spacings)
+    exc, inh = np.zeros((n_hd, 2 * L)), np.zeros((n_hd, 2 * L))
+    for k, width in enumerate(cfg.grid.cell_widths):
+        g = cfg.odometry.distance_per_spike / width
+        pos, neg = np.maximum(comp, 0) * g, np.maximum(-comp, 0) * g
+        exc[:, 2 * k], exc[:, 2 * k + 1] = pos, neg
+        inh[:, 2 * k], inh[:, 2 * k + 1] = neg, pos
+    return exc, inh
+
+
+def add_grid(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    dt, g = cfg.dt, cfg.grid
+    L, n = len(g.spacings), g.n_side
+    n_hd = cfg.head_direction.n_cells
+    partner = np.kron(np.eye(L), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    for axis in ("x", "y"):
+        name = f"gc_v{axis}"
+        net.add(counter(name, 2 * L, dt))
+        exc, inh = _drive(cfg, axis)
+        a_idx = np.zeros((n_hd, 2 * L), np.int64)
+        for sign, w in (("exc", exc), ("inh", inh)):
+            net.add(Multiply(f"{name}_{sign}", name, "speed", a_idx, "hdc", np.arange(n_hd),
+                             a_weight=w, sign=sign))  # fmt: skip
+        net.add(Projection(f"{name}_partner", name, name, partner, delay=1))
+    turns = np.kron(np.eye(L), np.ones((2, 2))) * g.turn_inhibition
+    net.add(Projection("gc_turn_hold", "gc_vx", "gc_vy", turns, sign="inh"))
+    net.add(Projection("gc_turn_give", "gc_vx", "gc_vy", turns, delay=1))
+    ix, iy = np.divmod(np.arange(n * n), n)
+    for k, name in enumerate(gc_names(cfg)):
+        net.add(threshold_unit(name, n * n, dt, input_port=True))
+        net.add(Projection(f"{name}_hold", name, name, identity(n * n), delay=1))
+        for axis, (dx, dy) in (("x", (1, 0)), ("y", (0, 1))):
+            src = f"gc_v{axis}"
+            # tree 0: the + integrator moves the pattern by +1; tree 1: the - one by -1
+            a_idx = np.stack([cell_index(ix - dx, iy - dy, n), cell_index(ix + dx, iy + dy, n)])
+            b_idx = np.array([2 * k, 2 * k + 1])
+            net.add(Multiply(f"{name}_shift_{axis}", name, name, a_idx, src, b_idx, a_delay=1))
+            self_idx = np.stack([np.arange(n * n)] * 2)
+            net.add(Multiply(f"{name}_leave_{axis}", name, name, self_idx, src, b_idx,
+                             a_delay=1, sign="inh"))  # fmt: skip
+    return ["gc_vx", "gc_vy", *gc_names(cfg)]

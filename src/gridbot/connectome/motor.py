@@ -1,0 +1,63 @@
+"""Step decision cells (SDC), HD down-sampling, linear and angular motor cells.
+
+- ``sdc`` (8 directions ``45 s``): leaky units, input port for the decision drive; winner
+  take all by self-excitation and mutual inhibition (d1); ``bc`` d inhibits ``sdc`` s (d0)
+  when the border direction is within ``block_deg`` of s.
+- ``hd8`` (8 sectors of 45 deg centred on the SDC directions), ``hd36`` (10-degree bins):
+  OR of the HDC cells they pool.
+- ``lmc`` (1): ``sum_s hd8[s] x sdc[s]``: forward only when heading's sector is desired.
+- ``amc`` (2: CW, CCW): one tree ``hd36[b] x sdc[s]`` per (s, b), on the CCW cell when the
+  shortest rotation from bin b to direction s is CCW (``(45 s - 10 b) mod 360`` in
+  (0, 180]), on CW when in (180, 360), none when s lies in bin b; mutual inhibition (d1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.sensory import sector_members
+from gridbot.connectome.units import circular_diff, threshold_unit
+from gridbot.engine import Multiply, Network, Population, Projection
+
+AMC_CW, AMC_CCW = 0, 1
+
+
+def rotation_rule(desired_deg: np.ndarray, bin_deg: np.ndarray, bin_width: float) -> np.ndarray:
+    """+1 (CCW), -1 (CW) or 0 (desired inside the bin) for each pair (broadcast)."""
+    d = np.asarray(circular_diff(desired_deg, bin_deg))  # in [-180, 180)
+    inside = (d >= -bin_width / 2) & (d < bin_width / 2)
+    out = np.where(d > 0, 1, -1)
+    out = np.where(d == -180.0, 1, out)  # tie at 180 -> CCW
+    return np.where(inside, 0, out)
+
+
+def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    dt, st, m = cfg.dt, cfg.step, cfg.motor
+    ns, n_hd, nb = st.n_directions, cfg.head_direction.n_cells, m.n_fine
+    net.add(Population("sdc", ns, tau_m=max(st.tau_m, dt), threshold=1.0, input_port=True))
+    sdc_deg = np.arange(ns) * 360.0 / ns
+    bc_deg = np.arange(cfg.border.n_directions) * 360.0 / cfg.border.n_directions
+    block = np.abs(circular_diff(bc_deg[:, None], sdc_deg[None, :])) <= st.block_deg
+    net.add(Projection("bc_sdc", "bc", "sdc", block * st.block_weight, sign="inh"))
+    net.add(Projection("sdc_hold", "sdc", "sdc", np.eye(ns) * st.w_self, delay=1))
+    net.add(Projection("sdc_compete", "sdc", "sdc", (1 - np.eye(ns)) * st.w_inhibit, delay=1,
+                       sign="inh"))  # fmt: skip
+    net.add(threshold_unit("hd8", ns, dt))
+    net.add(Projection("hdc_hd8", "hdc", "hd8", sector_members(n_hd, ns)))
+    net.add(threshold_unit("hd36", nb, dt))
+    net.add(Projection("hdc_hd36", "hdc", "hd36", sector_members(n_hd, nb)))
+    net.add(threshold_unit("lmc", 1, dt))
+    net.add(Multiply("lmc_trees", "lmc", "hd8", np.arange(ns)[:, None], "sdc", np.arange(ns)))
+    net.add(threshold_unit("amc", 2, dt))
+    s_idx, b_idx = np.meshgrid(np.arange(ns), np.arange(nb), indexing="ij")
+    s_idx, b_idx = s_idx.ravel(), b_idx.ravel()
+    rule = rotation_rule(sdc_deg[s_idx], b_idx * 360.0 / nb, 360.0 / nb)
+    a_idx = np.full((s_idx.size, 2), -1, np.int64)
+    a_idx[rule > 0, AMC_CCW] = b_idx[rule > 0]
+    a_idx[rule < 0, AMC_CW] = b_idx[rule < 0]
+    keep = rule != 0
+    net.add(Multiply("amc_trees", "amc", "hd36", a_idx[keep], "sdc", s_idx[keep]))
+    net.add(Projection("amc_compete", "amc", "amc", np.array([[0.0, 2.0], [2.0, 0.0]]),
+                       delay=1, sign="inh"))  # fmt: skip
+    return ["sdc", "hd8", "hd36", "lmc", "amc"]

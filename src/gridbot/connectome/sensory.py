@@ -1,0 +1,62 @@
+"""Sensory border cells (SBC), allocentric border cells (ABC) and border cells (BC).
+
+- ``sbc`` (n_bands x n_offsets, band-major): egocentric; cell ``band*n_offsets + o`` fires
+  when a scan point lies at angle offset ``o - half_fov`` degrees (1-degree bins,
+  ``[a-0.5, a+0.5)``) in distance band ``band``. Input port (see ``encode``).
+- ``abc`` (360): ``ABC[k] = sum_h HDC[h] (d0) x SBC_near[k - h] (d0)``: one multiplicative
+  tree per head direction (eq. 4 with the shared synapse B = HDC[h], A = the near SBC at
+  offset ``k - h``, absent outside the field of view).
+- ``bcv`` (36): visual border cells, ABC pooled in 10-degree sectors (fixed, OR).
+- ``bc`` (36): ``bcv`` (fixed) + ``pc`` (STDP, starts empty, gated by ``bcv``: a PC -> BC
+  synapse is only created or strengthened while vision reports that border).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.units import circular_diff, threshold_unit
+from gridbot.engine import STDP, Multiply, Network, Projection
+
+
+def sbc_index(band, offset_deg, cfg: ConnectomeConfig):
+    """Flat SBC index of (band, integer offset in degrees)."""
+    s = cfg.sensory
+    return np.asarray(band) * s.n_offsets + np.asarray(offset_deg) + s.half_fov
+
+
+def sector_members(n_fine: int, n_sectors: int) -> np.ndarray:
+    """``(n_fine, n_sectors)`` 0/1 pooling: fine cell k belongs to the sector whose centre
+    ``360 s / n_sectors`` is nearest (ties go to the higher sector)."""
+    ang = np.arange(n_fine) * 360.0 / n_fine
+    centre = np.arange(n_sectors) * 360.0 / n_sectors
+    d = circular_diff(ang[:, None], centre[None, :])
+    return ((d >= -180.0 / n_sectors) & (d < 180.0 / n_sectors)).astype(float)
+
+
+def add_sensory(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    dt, s = cfg.dt, cfg.sensory
+    n_hd = cfg.head_direction.n_cells
+    net.add(threshold_unit("sbc", s.n_bands * s.n_offsets, dt, input_port=True))
+    net.add(threshold_unit("abc", n_hd, dt))
+    deg = 360.0 / n_hd
+    h = np.arange(n_hd)[:, None]
+    k = np.arange(n_hd)[None, :]
+    off = np.rint(circular_diff(k * deg, h * deg)).astype(np.int64)  # (tree h, post k)
+    inside = np.abs(off) <= s.half_fov
+    a_idx = np.where(inside, sbc_index(0, np.clip(off, -s.half_fov, s.half_fov), cfg), -1)
+    net.add(Multiply("abc_from_sbc", "abc", "sbc", a_idx, "hdc", np.arange(n_hd)))
+    b = cfg.border
+    net.add(threshold_unit("bcv", b.n_directions, dt))
+    net.add(Projection("abc_bcv", "abc", "bcv", sector_members(n_hd, b.n_directions)))
+    net.add(threshold_unit("bc", b.n_directions, dt, threshold=b.threshold))
+    net.add(Projection("bcv_bc", "bcv", "bc", np.eye(b.n_directions) * 2 * b.threshold))
+    return ["sbc", "abc", "bcv", "bc"]
+
+
+def add_border_learning(net: Network, cfg: ConnectomeConfig) -> None:
+    """PC -> BC plastic synapses (call after the PC layer exists)."""
+    b = cfg.border
+    net.add(Projection("pc_bc", "pc", "bc", 1.0, plasticity=STDP(
+        A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bcv")))  # fmt: skip
