@@ -27,6 +27,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="run seed (default: 0)")
     parser.add_argument("--file", help="world file (default: the double T-maze)")
+    parser.add_argument(
+        "--substeps", type=int, default=1, help="mj_step calls per 10 ms tick (default: 1)"
+    )
+    parser.add_argument("--solref", help="contact solref 'timeconst,dampratio' (tuning runs)")
+    parser.add_argument("--solimp", help="contact solimp 'dmin,dmax,width' (tuning runs)")
+
+
+def physics_options(args: argparse.Namespace):
+    """PhysicsOptions from the tuning flags (defaults when none given)."""
+    from gridbot.errors import ValidationError
+    from gridbot.world.mjcf import PhysicsOptions
+
+    kwargs: dict = {"substeps": args.substeps, "timestep": 0.01 / args.substeps}
+    for name, n in (("solref", 2), ("solimp", 3)):
+        text = getattr(args, name)
+        if text:
+            try:
+                values = tuple(float(x) for x in text.split(","))
+            except ValueError:
+                values = ()
+            if len(values) != n:
+                raise ValidationError(f"--{name}: must be {n} comma-separated numbers")
+            kwargs[name] = values
+    return PhysicsOptions(**kwargs)
 
 
 def time_ticks(world, driver, n: int) -> np.ndarray:
@@ -65,18 +89,24 @@ def soak(world, driver, n: int) -> dict:
     }
 
 
-def run(ticks: int = 20000, soak_ticks: int = 360_000, seed: int = 0, file=None) -> dict:
+def run(
+    ticks: int = 20000, soak_ticks: int = 360_000, seed: int = 0, file=None, physics=None
+) -> dict:
     from gridbot.world.drive import RandomWalk
     from gridbot.world.model import Maze
     from gridbot.world.mujoco_world import MazeWorld
 
     maze = Maze.from_yaml(file) if file else Maze.default()
-    world = MazeWorld(maze, seed=seed)
+    world = MazeWorld(maze, seed=seed, physics=physics)
     r = maze.robot
     times = time_ticks(world, RandomWalk(r.max_v, r.max_omega, seed), ticks)
     result = {
         "world": maze.name,
         "n_rays": len(world.ray_angles),
+        "timestep_s": world.physics.timestep,
+        "substeps": world.physics.substeps,
+        "solref": list(world.physics.solref),
+        "solimp": list(world.physics.solimp),
         "timed_ticks": ticks,
         "us_per_tick": float(np.median(times) * 1e6),
         "us_per_tick_p90": float(np.percentile(times, 90) * 1e6),
@@ -91,10 +121,18 @@ def run(ticks: int = 20000, soak_ticks: int = 360_000, seed: int = 0, file=None)
 
 
 def main(args: argparse.Namespace) -> int:
-    result = run(args.ticks, args.soak_ticks, args.seed, args.file)
+    result = run(args.ticks, args.soak_ticks, args.seed, args.file, physics_options(args))
     if args.json:
         print(json.dumps(result))
     else:
         for key, value in result.items():
             print(f"{key:>24}: {value}")
     return 0
+
+
+if __name__ == "__main__":  # python -m gridbot.world.<module>, independent of gridbot.cli
+    import sys
+
+    _parser = argparse.ArgumentParser(prog=f"python -m {__spec__.name}")
+    add_arguments(_parser)
+    sys.exit(main(_parser.parse_args()))

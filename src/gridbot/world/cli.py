@@ -71,3 +71,11 @@ def main(args: argparse.Namespace) -> int:
     ax.figure.savefig(out, dpi=120)
     print(f"wrote {out}")
     return 0
+
+
+if __name__ == "__main__":  # python -m gridbot.world.<module>, independent of gridbot.cli
+    import sys
+
+    _parser = argparse.ArgumentParser(prog=f"python -m {__spec__.name}")
+    add_arguments(_parser)
+    sys.exit(main(_parser.parse_args()))
