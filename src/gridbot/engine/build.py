@@ -3,7 +3,7 @@
 All mutable state lives in three flat buffers (see ``docs/engine.md``):
 
 - ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c``
-- ``ibuf`` (int64): ``refr (N)``
+- ``ibuf`` (int64): ``refr (N) | scratch (max population size)``
 - ``bbuf`` (bool): ``spiked (N) | hist (R*N) | exists (E) | allowed (E)``
 
 and the constant metadata in two tables ``imeta`` (int64) and ``fmeta`` (float64) whose
@@ -26,8 +26,8 @@ H_N, H_R, H_NPOP, H_NDEL, H_NPL = 0, 1, 2, 3, 4
 H_X, H_W, H_EXT, H_NOISE, H_I, H_C = 5, 6, 7, 8, 9, 10
 H_SPK, H_HIST, H_EXISTS, H_ALLOWED = 11, 12, 13, 14
 H_POP, H_CH, H_DEL, H_IN, H_PROJ, H_MULT, H_PL, H_ZCH, H_STL = 15, 16, 17, 18, 19, 20, 21, 22, 23
-H_FPOP, H_FCH, H_FPL = 24, 25, 26
-HEADER = 27
+H_FPOP, H_FCH, H_FPL, H_ISCR = 24, 25, 26, 27
+HEADER = 28
 # per-row widths of the int tables
 POP_W = 12  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1
 CH_W = 4  # pre neuron offset, size, delay, x offset (absolute in fbuf)
@@ -275,7 +275,7 @@ def build(network: Network) -> Built:
     fbuf = np.zeros(fl.n)
     if w_init:
         fbuf[o_w : o_w + WN] = np.concatenate(w_init)
-    ibuf = np.zeros(N, np.int64)
+    ibuf = np.zeros(N + max_post, np.int64)
     bl = _Alloc()
     o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
     bbuf = np.zeros(bl.n, np.bool_)
@@ -365,7 +365,7 @@ def build(network: Network) -> Built:
         len(plastic),
     )
     head[[H_X, H_W, H_EXT, H_NOISE, H_I, H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
-    head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED]] = o_spk, o_hist, o_ex, o_al
+    head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, N
     imeta = np.concatenate([head, *itabs]) if itabs else head
     fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
 
@@ -376,7 +376,7 @@ def build(network: Network) -> Built:
         "ext": fbuf[o_ext : o_ext + N],
         "noise": fbuf[o_noise : o_noise + N],
         "I": fbuf[o_i : o_i + N],
-        "refr": ibuf,
+        "refr": ibuf[:N],
         "spiked": bbuf[o_spk : o_spk + N],
         "hist": bbuf[o_hist : o_hist + R * N].reshape(R, N),
         "exists": bbuf[o_ex : o_ex + E],

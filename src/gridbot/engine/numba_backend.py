@@ -26,6 +26,7 @@ from gridbot.engine.build import (
     H_HIST,
     H_I,
     H_IN,
+    H_ISCR,
     H_MULT,
     H_N,
     H_NDEL,
@@ -47,16 +48,101 @@ from gridbot.engine.build import (
     Built,
 )  # fmt: skip
 
+# Helpers take whole buffers plus offsets: slicing inside numba loops costs reference
+# counting (measured 4x slower on an idle 360-tree multiply), so there is none per tick.
+
 
 @njit(cache=True, nogil=True)
-def _trace_update(fb, bb, im, fm, c, src, floor):  # pragma: no cover - compiled
-    """x = x*decay + s over channel ``c``; ``src`` is the bbuf offset of its spikes."""
-    row = im[H_CH] + c * CH_W
-    size, xoff = im[row + 1], im[row + 3]
-    decay = fm[im[H_FCH] + c]
-    for j in range(size):
-        xv = fb[xoff + j] * decay + (1.0 if bb[src + j] else 0.0)
-        fb[xoff + j] = 0.0 if xv < floor else xv
+def _trace_update(x, s, decay, floor):  # pragma: no cover - compiled
+    """x = x*decay + s, flushing x < floor to 0."""
+    if decay == 0.0 and floor <= 1.0:  # x*0 + s == s exactly (x is finite and >= 0)
+        for j in range(x.size):
+            x[j] = 1.0 if s[j] else 0.0
+        return
+    for j in range(x.size):
+        xv = x[j] * decay + (1.0 if s[j] else 0.0)
+        x[j] = 0.0 if xv < floor else xv
+
+
+@njit(cache=True, nogil=True)
+def _project(c, x, w, npost):  # pragma: no cover - compiled
+    """c = sum over j with x_j != 0, ascending, of x_j * W[j, :]; False if no x_j != 0."""
+    any_nz = False
+    for j in range(x.size):
+        xj = x[j]
+        if xj != 0.0:
+            if not any_nz:
+                any_nz = True
+                c[:] = 0.0
+            row = w[j * npost : (j + 1) * npost]
+            for i in range(npost):
+                c[i] += xj * row[i]
+    return any_nz
+
+
+@njit(cache=True, nogil=True)
+def _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, npost):  # pragma: no cover - compiled
+    """c = sum over trees j with bval_j != 0 of (a_w[j,i] * xa[a_index[j,i]]) * bval_j."""
+    any_nz = False
+    for j in range(m):
+        bval = fm[bw + j] * fb[im[bg + j]]
+        if bval != 0.0:
+            if not any_nz:
+                any_nz = True
+                for i in range(npost):
+                    fb[o_c + i] = 0.0
+            base = j * npost
+            for i in range(npost):
+                fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+    return any_nz
+
+
+@njit(cache=True, nogil=True)
+def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory):  # pragma: no cover
+    """Euler LIF step, refractoriness, spike and reset; True if any neuron spiked."""
+    any_spike = False
+    for n in range(v.size):
+        if refractory > 0 and refr[n] > 0:
+            v[n] = 0.0
+            refr[n] -= 1
+            spk[n] = False
+            continue
+        vv = v[n]
+        vv = vv + k * (r * cur[n] - vv) if leak else vv + k * (r * cur[n])
+        s = vv >= thr
+        if s:
+            any_spike = True
+            vv = vv - thr if subtract else 0.0
+            if refractory > 0:
+                refr[n] = refractory
+        v[n] = vv
+        spk[n] = s
+    return any_spike
+
+
+@njit(cache=True, nogil=True)
+def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, spoff, goff, gsize, scr, A, wmax, npre,
+          npost):  # pragma: no cover - compiled  # fmt: skip
+    """On post spikes (gated), w += A*(wmax - w)*x_pre for allowed pairs with x_pre > 0."""
+    if gsize == 1 and not bb[goff]:
+        return
+    n_post = 0  # the post neurons that spiked (and whose gate spiked)
+    for i in range(npost):
+        if bb[spoff + i] and (gsize <= 1 or bb[goff + i]):
+            ib[scr + n_post] = i
+            n_post += 1
+    if n_post == 0:
+        return
+    for j in range(npre):
+        xj = fb[xoff + j]
+        if xj > 0.0:
+            base = j * npost
+            for u in range(n_post):
+                e = base + ib[scr + u]
+                if bb[aloff + e]:
+                    wv = fb[woff + e]
+                    fb[woff + e] = wv + A * (wmax - wv) * xj
+                    bb[exoff + e] = True
 
 
 @njit(cache=True, nogil=True)
@@ -66,14 +152,14 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
     floor = fm[0]
     o_hist, o_spk, o_i, o_c = im[H_HIST], im[H_SPK], im[H_I], im[H_C]
     o_ext, o_noise = im[H_EXT], im[H_NOISE]
-    o_ex, o_al = im[H_EXISTS], im[H_ALLOWED]
+    o_ex, o_al, o_iscr = im[H_EXISTS], im[H_ALLOWED], im[H_ISCR]
     # (1) delayed channels
-    for k in range(im[H_NDEL]):
-        c = im[im[H_DEL] + k]
+    for kk in range(im[H_NDEL]):
+        c = im[im[H_DEL] + kk]
         row = im[H_CH] + c * CH_W
-        pre_off, delay = im[row], im[row + 2]
+        pre_off, size, delay, xoff = im[row], im[row + 1], im[row + 2], im[row + 3]
         src = o_hist + ((tick - delay) % R) * N + pre_off
-        _trace_update(fb, bb, im, fm, c, src, floor)
+        _trace_update(fb[xoff : xoff + size], bb[src : src + size], fm[im[H_FCH] + c], floor)
     # (2) populations in topological order
     for p in range(im[H_NPOP]):
         row = im[H_POP] + p * POP_W
@@ -81,96 +167,55 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         subtract, leak, refractory, has_noise = im[row + 2], im[row + 3], im[row + 4], im[row + 5]
         frow = im[H_FPOP] + p * FPOP_W
         k, r, thr, bias = fm[frow], fm[frow + 1], fm[frow + 2], fm[frow + 3]
+        ci = o_i + off
         for i in range(size):
-            cur = 0.0
-            cur += fb[o_ext + off + i]
+            cv = 0.0
+            cv += fb[o_ext + off + i]
             if bias != 0.0:
-                cur += bias
+                cv += bias
             if has_noise:
-                cur += fb[o_noise + off + i]
-            fb[o_i + off + i] = cur
+                cv += fb[o_noise + off + i]
+            fb[ci + i] = cv
         for q in range(im[row + 6], im[row + 7]):
             irow = im[H_IN] + q * IN_W
             kind, sign, idx = im[irow], im[irow + 1], im[irow + 2]
-            any_nz = False
             if kind == 0:
                 prow = im[H_PROJ] + idx * PROJ_W
-                ch, woff, npre, npost = im[prow], im[prow + 1], im[prow + 2], im[prow + 3]
+                ch, woff, npre = im[prow], im[prow + 1], im[prow + 2]
                 xoff = im[im[H_CH] + ch * CH_W + 3]
-                for i in range(npost):
-                    fb[o_c + i] = 0.0
-                for j in range(npre):
-                    xj = fb[xoff + j]
-                    if xj != 0.0:
-                        any_nz = True
-                        wrow = woff + j * npost
-                        for i in range(npost):
-                            fb[o_c + i] += xj * fb[wrow + i]
+                any_nz = _project(fb[o_c : o_c + size], fb[xoff : xoff + npre],
+                                  fb[woff : woff + npre * size], size)  # fmt: skip
             else:
                 mrow = im[H_MULT] + idx * MULT_W
-                m, npost = im[mrow + 2], im[mrow + 3]
+                m = im[mrow + 2]
                 ag, bg, aw, bw = im[mrow + 5], im[mrow + 6], im[mrow + 7], im[mrow + 8]
-                for i in range(npost):
-                    fb[o_c + i] = 0.0
-                for j in range(m):
-                    bval = fm[bw + j] * fb[im[bg + j]]
-                    if bval != 0.0:
-                        any_nz = True
-                        base = j * npost
-                        for i in range(npost):
-                            fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+                any_nz = _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, size)
             if any_nz:
                 if sign > 0:
                     for i in range(size):
-                        fb[o_i + off + i] += fb[o_c + i]
+                        fb[ci + i] += fb[o_c + i]
                 else:
                     for i in range(size):
-                        fb[o_i + off + i] -= fb[o_c + i]
-        # LIF
-        any_spike = False
-        for i in range(size):
-            n = off + i
-            if refractory > 0 and ib[n] > 0:
-                fb[n] = 0.0
-                ib[n] -= 1
-                bb[o_spk + n] = False
-                continue
-            vv = fb[n]
-            vv = vv + k * (r * fb[o_i + n] - vv) if leak else vv + k * (r * fb[o_i + n])
-            s = vv >= thr
-            if s:
-                any_spike = True
-                vv = vv - thr if subtract else 0.0
-                if refractory > 0:
-                    ib[n] = refractory
-            fb[n] = vv
-            bb[o_spk + n] = s
+                        fb[ci + i] -= fb[o_c + i]
+        spk = bb[o_spk + off : o_spk + off + size]
+        any_spike = _lif(fb[off : off + size], ib[off : off + size], fb[ci : ci + size], spk,
+                         k, r, thr, subtract, leak, refractory)  # fmt: skip
         # zero-delay channels of this population
         for z in range(im[row + 8], im[row + 9]):
-            _trace_update(fb, bb, im, fm, im[im[H_ZCH] + z], o_spk + off, floor)
+            ch = im[im[H_ZCH] + z]
+            xoff = im[im[H_CH] + ch * CH_W + 3]
+            _trace_update(fb[xoff : xoff + size], spk, fm[im[H_FCH] + ch], floor)
         # STDP of plastic projections into this population
         if any_spike:
             for z in range(im[row + 10], im[row + 11]):
                 q = im[im[H_STL] + z]
                 lrow = im[H_PL] + q * PL_W
-                sch, woff, npre, npost, moff = (
-                    im[lrow], im[lrow + 1], im[lrow + 2], im[lrow + 3], im[lrow + 5],
-                )  # fmt: skip
+                sch, woff, npre, moff = im[lrow], im[lrow + 1], im[lrow + 2], im[lrow + 5]
                 goff, gsize = im[lrow + 6], im[lrow + 7]
-                if gsize == 1 and not bb[o_spk + goff]:
-                    continue
                 A, wmax = fm[im[H_FPL] + q * FPL_W], fm[im[H_FPL] + q * FPL_W + 1]
                 xoff = im[im[H_CH] + sch * CH_W + 3]
-                for j in range(npre):
-                    xj = fb[xoff + j]
-                    if xj > 0.0:
-                        for i in range(npost):
-                            if bb[o_spk + off + i] and (gsize <= 1 or bb[o_spk + goff + i]):
-                                e = j * npost + i
-                                if bb[o_al + moff + e]:
-                                    w = fb[woff + e]
-                                    fb[woff + e] = w + A * (wmax - w) * xj
-                                    bb[o_ex + moff + e] = True
+                _stdp(fb, ib, bb, woff, o_ex + moff, o_al + moff, xoff, o_spk + off,
+                      o_spk + goff, gsize, o_iscr, A, wmax, npre, size)  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
         f = fm[im[H_FPL] + q * FPL_W + 2]

@@ -115,6 +115,7 @@ class Simulator:
         self._noisy = [(b.pop_slices[k], pops[k].noise_std) for k in b.order
                        if pops[k].noise_std > 0]  # fmt: skip
         self._ports = {k: b.pop_slices[k] for k in b.order if pops[k].input_port}
+        self._port_shapes = {k: (pops[k].size,) for k in self._ports}
         self._spike_bufs: dict[str, tuple[slice, _SpikeBuffer]] = {}
         self._samples: dict[str, tuple[list[int], list[np.ndarray]]] = {}
         for name, probe in network.probes.items():
@@ -129,26 +130,41 @@ class Simulator:
         if not inputs:
             return []
         used = []
-        ext = self.built.ext
+        ext, ports = self.built.ext, self._ports
         for name, value in inputs.items():
-            if name not in self._ports:
-                pops = self.network.populations
-                why = ("has input_port=False; set input_port=True" if name in pops
-                       else f"is not a population{suggest(name, pops)}")  # fmt: skip
-                raise ValidationError(f"Simulator.step: input {name!r} {why}")
-            sl = self._ports[name]
-            arr = np.asarray(value, dtype=np.float64)
-            size = sl.stop - sl.start
-            if arr.shape not in ((size,), ()):
+            sl = ports.get(name)
+            if sl is None:
+                self._clear(used)
+                self._bad_input(name)
+            if type(value) is not np.ndarray:
+                value = np.asarray(value, dtype=np.float64)
+            if value.shape != self._port_shapes[name] and value.ndim:
+                self._clear(used)
                 raise ValidationError(
-                    f"Simulator.step: input {name!r} has shape {arr.shape}; population "
-                    f"{name!r} needs ({size},) (or a scalar)"
+                    f"Simulator.step: input {name!r} has shape {value.shape}; population "
+                    f"{name!r} needs {self._port_shapes[name]} (or a scalar)"
                 )
-            if not np.all(np.isfinite(arr)):
-                raise ValidationError(f"Simulator.step: input {name!r} contains NaN or inf")
-            ext[sl] = arr
+            ext[sl] = value
             used.append(sl)
+        if not np.isfinite(ext.sum()):  # one cheap check; find the culprit only on failure
+            bad = [k for k in inputs if not np.all(np.isfinite(ext[ports[k]]))]
+            self._clear(used)
+            raise ValidationError(
+                f"Simulator.step: input {bad[0] if bad else '?'!r} contains NaN or inf "
+                f"(or is too large); give finite currents"
+            )
         return used
+
+    def _bad_input(self, name: str) -> None:
+        pops = self.network.populations
+        why = ("has input_port=False; set input_port=True" if name in pops
+               else f"is not a population{suggest(name, pops)}")  # fmt: skip
+        raise ValidationError(f"Simulator.step: input {name!r} {why}")
+
+    def _clear(self, used: list[slice]) -> None:
+        ext = self.built.ext
+        for sl in used:
+            ext[sl] = 0.0
 
     def step(self, inputs: dict[str, np.ndarray] | None = None) -> None:
         """Advance one tick; ``inputs`` maps input-port populations to their current."""
@@ -157,9 +173,7 @@ class Simulator:
         for sl, std in self._noisy:
             noise[sl] = std * self.rng.standard_normal(sl.stop - sl.start)
         self._backend.step(self.tick)
-        ext = self.built.ext
-        for sl in used:
-            ext[sl] = 0.0
+        self._clear(used)
         self._record()
         self.tick += 1
 
