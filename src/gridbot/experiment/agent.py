@@ -1,0 +1,215 @@
+"""The robot: a MuJoCo world, its sensor faults, and the connectome running on the engine.
+
+One :meth:`Agent.tick` is one 10 ms step of the closed loop::
+
+    obs = world.step(v, omega)                      # physics, depth scan, odometry
+    v, omega = brain.step(scan, colour, odometry,   # encoders -> SNN -> motor decoding
+                          decision.drive, decision.recruit)
+    decision = strategy.decide(activity)            # reads network activity only
+
+Ground truth (true pose, the unfaulted scan) is read here only to record and score.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from gridbot.connectome import Brain, Connectome, decode
+from gridbot.experiment.decision import Activity, Decision, Strategy
+from gridbot.experiment.protocol import Protocol, Stage
+from gridbot.experiment.recorder import Recorder
+from gridbot.seeding import derive_int
+
+
+class Agent:
+    def __init__(self, maze: Any, protocol: Protocol, seed: int, connectome_config: Any = None):
+        from gridbot.world import MazeWorld
+
+        self.maze = maze
+        self.protocol = protocol
+        self.base = MazeWorld(
+            maze, seed=derive_int(seed, "world"), odometry=protocol.odometry.model()
+        )
+        self.conn = Connectome(connectome_config)
+        cfg = self.conn.config
+        self.brain = Brain(
+            self.conn,
+            backend=protocol.backend,
+            seed=derive_int(seed, "brain"),
+            n_rays=len(self.base.ray_angles),
+            ray_angles_deg=np.degrees(self.base.ray_angles),
+        )
+        self.sim = self.brain.sim
+        self.n_pc = cfg.place.n_cells
+        self.border_near_m = float(cfg.sensory.band_edges[1])
+        self.goal_near_m = float(cfg.sensory.band_edges[1]) + 0.15
+        self.clearance_m = self.border_near_m - maze.robot.radius
+        self.n_bc = cfg.border.n_directions
+        self.world: Any = self.base
+        self.wrappers: list[Any] = []
+        self.v = self.omega = 0.0
+        self.decision = Decision(np.zeros(cfg.step.n_directions), 0.0)
+        self.types = np.full(self.n_pc, -1, np.int8)
+        self.recruit_tick = np.full(self.n_pc, -1, np.int64)
+        self._n_events = 0
+        b = self.sim.built
+        self._spiked = b.spiked
+        sl = b.pop_slices
+        self._sl = sl
+        self._n_near = len(self.conn.sbc_offsets_deg)
+        self._ray_deg = np.degrees(self.base.ray_angles)
+
+    # ---- lifecycle ----------------------------------------------------------------------
+    def start(self) -> None:
+        self.base.reset()
+        s = self.maze.start
+        self.brain.reset(heading_deg=math.degrees(s.heading), position=(s.x, s.y))
+
+    def enter_stage(self, stage: Stage) -> None:
+        """Build this stage's fault wrappers around the world (stateless; idempotent)."""
+        from gridbot.world import SectorLoss, VisionOff
+
+        w: Any = self.base
+        self.wrappers = []
+        if stage.dead_sectors:
+            w = SectorLoss(w, [tuple(math.radians(a) for a in s) for s in stage.dead_sectors])
+            self.wrappers.append(w)
+        if not stage.vision:
+            w = VisionOff(w)
+            self.wrappers.append(w)
+        self.world = w
+
+    def declare_recording(self, rec: Recorder) -> None:
+        rec.series("pose/true", (3,))
+        rec.series("pose/decoded", (3,))
+        rec.series("odometry", (2,))
+        rec.series("command", (2,))
+        rec.series("stage", (), np.int8)
+        rec.declare_events("spikes")
+        rec.series("collisions", (), np.int64)
+        layers = {k: [s.start, s.stop] for k, s in self._sl.items()}
+        rec.attrs()["layers"] = json.dumps(layers)
+
+    # ---- one tick -----------------------------------------------------------------------
+    def tick(self, strategy: Strategy, stage: Stage, counters: Any, rec: Recorder) -> None:
+        raw = self.base.step(self.v, self.omega)
+        obs = raw
+        for w in self.wrappers:
+            obs = w.observation(obs)
+        brain = self.brain
+        v, omega = brain.step(
+            obs.scan, obs.colour, obs.odometry, self.decision.drive, self.decision.recruit
+        )
+        tick = self.sim.tick
+        act = self._activity(tick)
+        self.decision = strategy.decide(act)
+        self.v, self.omega = v, omega
+        true = self.base.true_pose()
+        pos = brain.position()
+        dec = (pos[0], pos[1], act.heading_deg)
+        rec.append("pose/true", (true[0], true[1], math.degrees(true[2]) % 360.0))
+        rec.append("pose/decoded", dec)
+        rec.append("odometry", obs.odometry)
+        rec.append("command", (v, omega))
+        rec.append("stage", self._stage_index(stage))
+        rec.events("spikes", tick, np.flatnonzero(self._spiked))
+        if raw.new_collisions:
+            counters.collisions[stage.name] += 1
+            counters.collision_ticks.append(tick)
+            rec.append("collisions", tick)
+        if not stage.vision:
+            self._score_blind(raw, true, counters)
+
+    def _stage_index(self, stage: Stage) -> int:
+        return [s.name for s in self.protocol.stages].index(stage.name)
+
+    def _activity(self, tick: int) -> Activity:
+        sp, sl = self._spiked, self._sl
+        ev = self.brain.recruitment.events
+        recruited = len(ev) > self._n_events
+        for t, pc, kind in ev[self._n_events :]:
+            self.types[pc] = kind
+            self.recruit_tick[pc] = t
+        self._n_events = len(ev)
+        pc = sp[sl["pc"]]
+        active = self.types[pc]
+        return Activity(
+            tick=tick,
+            heading_deg=self.brain.heading_deg(),
+            sdc=sp[sl["sdc"]],
+            bc=sp[sl["bc"]],
+            pc0_active=bool((active == 0).any()),
+            pc1_active=bool((active == 1).any()),
+            pc_recruited=recruited,
+            border_near=bool(sp[sl["sbc"]][: self._n_near].any()),
+            lmc=bool(sp[sl["lmc"]][0]),
+        )
+
+    def _score_blind(self, raw: Any, true: np.ndarray, counters: Any) -> None:
+        """Recalled BCs now against what vision would have given (true scan, true heading)."""
+        near = raw.scan < self.border_near_m
+        truth = np.zeros(self.n_bc, bool)
+        if near.any():
+            deg = (math.degrees(true[2]) + self._ray_deg[near]) % 360.0
+            truth[(deg // (360.0 / self.n_bc)).astype(np.int64) % self.n_bc] = True
+        rec = self._spiked[self._sl["bc"]]
+        counters.blind_tp += int((rec & truth).sum())
+        counters.blind_fp += int((rec & ~truth).sum())
+        counters.blind_fn += int((~rec & truth).sum())
+
+    # ---- state --------------------------------------------------------------------------
+    def get_state(self) -> dict:
+        return {
+            "world": self.base.get_state(),
+            "brain": self.brain.get_state(),
+            "v": self.v,
+            "omega": self.omega,
+            "decision": (self.decision.drive.copy(), self.decision.recruit),
+            "types": self.types.copy(),
+            "recruit_tick": self.recruit_tick.copy(),
+            "n_events": self._n_events,
+        }
+
+    def set_state(self, s: dict) -> None:
+        self.base.set_state(s["world"])
+        self.brain.set_state(s["brain"])
+        self.v, self.omega = s["v"], s["omega"]
+        self.decision = Decision(s["decision"][0].copy(), s["decision"][1])
+        self.types[:] = s["types"]
+        self.recruit_tick[:] = s["recruit_tick"]
+        self._n_events = s["n_events"]
+
+    def snapshot_weights(self, rec: Recorder, tick: int) -> None:
+        for name, proj in self.conn.network.projections.items():
+            if proj.plasticity is not None:
+                W = self.sim.weights(name)
+                rec.snapshot(f"weights/{name}@{tick}", W.astype(np.float32), tick=tick)
+
+    # ---- analysis (the connectome's own decoders on the learned weights) ----------------
+    def pc_counts(self) -> tuple[int, int]:
+        return int((self.types == 0).sum()), int((self.types == 1).sum())
+
+    def out_of_cells_events(self) -> int:
+        return int(self.brain.recruitment.exhausted)
+
+    def place_cells_at(self, points: np.ndarray) -> np.ndarray:
+        return decode.pc_firing(self.conn, self.sim, points)
+
+    def border_cells_at(self, points: np.ndarray) -> np.ndarray:
+        return decode.bc_recall(self.conn, self.sim, points)
+
+    def goal_cells_at(self, points: np.ndarray) -> np.ndarray:
+        return decode.goal_recall(self.conn, self.sim, points)
+
+    def place_field_summary(self):
+        """centres (k,2), radii (k,), types (k,), recruit ticks (k,) of recruited PCs."""
+        xmin, ymin, xmax, ymax = self.maze.bounds()
+        xs = np.arange(xmin, xmax, 0.025)
+        ys = np.arange(ymin, ymax, 0.025)
+        f = decode.place_fields(self.conn, self.sim, xs, ys)
+        radii = np.sqrt(f["area"] / np.pi)
+        return f["centre"], radii, f["type"], self.recruit_tick[f["pc"]]

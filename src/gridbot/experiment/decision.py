@@ -1,0 +1,191 @@
+"""The decision module: the control decision signal of paper §6.1.
+
+Each strategy reads only network activity (an :class:`Activity`: this tick's spikes of
+HDC, PC, BC, SDC, GoalC and the recruitment relays, and which PCs are PC0/PC1 as held
+in the learned weights) plus the stage's mode, and writes the SDC decision drive (8
+values, one per direction 0°, 45°, ..., 315°) and the PC1 recruitment drive. None of them
+ever sees the true pose or the true map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+N_DIRECTIONS = 8
+
+
+@dataclass
+class Activity:
+    """What the decision module may read, as of the last network tick."""
+
+    tick: int
+    heading_deg: float  # decoded from the HDC bump (NaN when there is no bump)
+    sdc: np.ndarray  # bool (8,)
+    bc: np.ndarray  # bool (n_bc,) border cells (vision and/or recall)
+    pc0_active: bool
+    pc1_active: bool
+    pc_recruited: bool  # a PC was recruited this tick (a relay fired with a free PC)
+    border_near: bool  # some near sensory border cell fired (vision)
+    lmc: bool = False
+
+    @property
+    def pc_active(self) -> bool:
+        return self.pc0_active or self.pc1_active
+
+
+@dataclass
+class Decision:
+    drive: np.ndarray  # (8,) SDC decision drive
+    recruit: float  # PC1 recruitment drive
+
+
+def _one_hot(d: int, strength: float = 1.0) -> np.ndarray:
+    out = np.zeros(N_DIRECTIONS)
+    out[d % N_DIRECTIONS] = strength
+    return out
+
+
+def ranked_drive(order: list[int], top: float = 1.0, step: float = 0.05) -> np.ndarray:
+    """Graded drive: ``order[0]`` strongest, then the others, for the SDC WTA."""
+    out = np.zeros(N_DIRECTIONS)
+    for rank, d in enumerate(order):
+        out[d % N_DIRECTIONS] = max(top - rank * step, 0.0)
+    return out
+
+
+def heading_direction(heading_deg: float) -> int:
+    """The SDC direction nearest a heading."""
+    if not np.isfinite(heading_deg):
+        return 0
+    return int(np.round(heading_deg / 45.0)) % N_DIRECTIONS
+
+
+@dataclass
+class Strategy:
+    """Base class: ``decide(activity) -> Decision``; state is plain data (checkpointable)."""
+
+    seed: int = 0
+    blocked_ticks: int = 25  # ticks with the driven SDC silent before it counts as blocked
+    state: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.rng = np.random.Generator(np.random.PCG64(self.seed))
+
+    def get_state(self) -> dict:
+        return {"state": dict(self.state), "rng": self.rng.bit_generator.state}
+
+    def set_state(self, data: dict) -> None:
+        self.state = dict(data["state"])
+        self.rng.bit_generator.state = data["rng"]
+
+    def decide(self, act: Activity) -> Decision:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # helpers shared by the strategies
+    def _silent_for(self, act: Activity, d: int) -> int:
+        """Ticks the SDC of direction ``d`` has been silent while driven."""
+        s = self.state
+        if s.get("watch") != d:
+            s["watch"], s["silent"] = d, 0
+        s["silent"] = 0 if act.sdc[d] else s["silent"] + 1
+        return s["silent"]
+
+
+@dataclass
+class WallFollow(Strategy):
+    """Keep the wall on the left (paper §6.2).
+
+    FOLLOW: go along ``d`` while a PC0 is active; blocked ahead -> turn right (d - 90°).
+    With no PC0 active for ``probe_after`` ticks: PROBE, i.e. turn towards the wall side
+    (d + 90°): seeing the wall near recruits a PC0 (the border drive) and FOLLOW resumes;
+    moving ``outer_corner_ticks`` towards the wall side without finding it means an outer
+    corner: the wall side becomes the new direction.
+    """
+
+    probe_after: int = 40
+    outer_corner_ticks: int = 250
+
+    def decide(self, act: Activity) -> Decision:
+        s = self.state
+        if "d" not in s:
+            s.update(d=heading_direction(act.heading_deg), mode="seek", t=0, lost=0)
+        s["t"] += 1
+        d = s["d"]
+        if s["mode"] == "seek":  # go straight until a wall blocks, then put it on the left
+            if self._silent_for(act, d) >= self.blocked_ticks:
+                s.update(d=(d - 2) % 8, mode="follow", t=0, lost=0)
+        elif s["mode"] == "follow":
+            s["lost"] = 0 if act.pc0_active else s["lost"] + 1
+            if self._silent_for(act, d) >= self.blocked_ticks:
+                s.update(d=(d - 2) % 8, t=0, lost=0)  # inner corner: turn right
+            elif s["lost"] >= self.probe_after:
+                s.update(mode="probe", t=0, moved=0)
+        else:  # probe towards the wall side
+            w = (d + 2) % 8
+            s["moved"] = s.get("moved", 0) + int(act.lmc)
+            if act.pc_recruited or act.pc0_active or act.border_near:
+                s.update(mode="follow", t=0, lost=0)
+            elif s["moved"] >= self.outer_corner_ticks:
+                s.update(d=w, mode="follow", t=0, lost=0)  # outer corner: turn left
+            elif self._silent_for(act, w) >= self.blocked_ticks:
+                s.update(mode="follow", t=0, lost=0)
+            return Decision(_one_hot(w), 0.0)
+        return Decision(_one_hot(s["d"]), 0.0)
+
+
+@dataclass
+class Explore(Strategy):
+    """Random desired directions; blocked ones are inhibited by BCs in the SDC layer.
+
+    A new random direction every ``mean_run_ticks`` on average, or when the driven SDC
+    stays silent (blocked). The PC1 recruitment drive is on: the relay only passes it
+    where no PC fires.
+    """
+
+    mean_run_ticks: float = 800.0
+    recruit: float = 1.0
+
+    def _new_direction(self, exclude: int | None = None) -> int:
+        choices = [k for k in range(N_DIRECTIONS) if k != exclude]
+        return int(self.rng.choice(choices))
+
+    def decide(self, act: Activity) -> Decision:
+        s = self.state
+        if "d" not in s:
+            s.update(d=self._new_direction(), left=int(self.rng.exponential(self.mean_run_ticks)))
+        s["left"] -= 1
+        if s["left"] <= 0 or self._silent_for(act, s["d"]) >= self.blocked_ticks:
+            s.update(
+                d=self._new_direction(exclude=s["d"]),
+                left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
+            )
+        return Decision(_one_hot(s["d"]), self.recruit)
+
+
+@dataclass
+class Blind(Explore):
+    """Exploration with vision off, using only recalled BCs; no recruitment.
+
+    Where no PC fires for ``outside_ticks`` the robot is outside its map and turns back.
+    """
+
+    outside_ticks: int = 20
+    recruit: float = 0.0
+
+    def decide(self, act: Activity) -> Decision:
+        s = self.state
+        if "d" in s:
+            s["out"] = 0 if act.pc_active else s.get("out", 0) + 1
+            if s["out"] >= self.outside_ticks:
+                s.update(
+                    d=(s["d"] + 4) % 8, left=int(self.rng.exponential(self.mean_run_ticks)) + 1
+                )
+                s["out"] = -4 * self.outside_ticks  # give the turn-back time to work
+        return super().decide(act)
+
+
+def make_strategy(name: str, seed: int) -> Strategy:
+    table = {"wall_follow": WallFollow, "explore": Explore, "blind": Blind}
+    return table[name](seed=seed)

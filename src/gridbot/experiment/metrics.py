@@ -1,0 +1,66 @@
+"""Learned-map metrics (DESIGN.md §7), computed from the learned weights with the
+connectome's own decoders and compared with ground truth from the world's geometry."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from gridbot.experiment.groundtruth import true_border_directions
+from gridbot.world import geometry
+
+
+def precision_recall(tp: int, fp: int, fn: int) -> tuple[float, float]:
+    precision = tp / (tp + fp) if tp + fp else 1.0
+    recall = tp / (tp + fn) if tp + fn else 1.0
+    return float(precision), float(recall)
+
+
+def free_points(maze, resolution: float = 0.05) -> np.ndarray:
+    """Cell centres of the reachable free space (robot centre positions, radius kept)."""
+    fs = geometry.free_space_mask(maze, resolution, maze.robot.radius)
+    gx, gy = np.meshgrid(fs.xs, fs.ys)
+    return np.stack([gx[fs.mask], gy[fs.mask]], axis=1)
+
+
+def goal_points(maze, goal, depth: float, resolution: float = 0.05) -> np.ndarray:
+    """Free points in front of a goal patch, up to ``depth`` from its wall face."""
+    wall = maze.walls[goal.wall]
+    s0, s1 = goal.extent
+    a = np.asarray(wall.start) + wall.direction * s0
+    b = np.asarray(wall.start) + wall.direction * s1
+    off = wall.normal * goal.side * (wall.thickness / 2)
+    pts = []
+    for t in np.linspace(0, 1, max(2, int(np.linalg.norm(b - a) / resolution))):
+        base = a + (b - a) * t + off
+        for d in np.arange(maze.robot.radius + resolution, depth, resolution):
+            pts.append(base + wall.normal * goal.side * d)
+    pts = np.array(pts).reshape(-1, 2)
+    return pts[geometry.is_free(maze, pts, maze.robot.radius)]
+
+
+def map_quality(agent: Any, resolution: float = 0.05) -> dict:
+    """Coverage, BC map precision/recall and goal recall of what the network learned."""
+    maze = agent.maze
+    pts = free_points(maze, resolution)
+    pc = agent.place_cells_at(pts)  # (N, n_pc) bool
+    coverage = float(pc.any(axis=1).mean()) if len(pts) else 0.0
+    recalled = agent.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
+    truth = true_border_directions(maze, pts, recalled.shape[1], agent.border_near_m)
+    tp = int((recalled & truth).sum())
+    fp = int((recalled & ~truth).sum())
+    fn = int((~recalled & truth).sum())
+    precision, recall = precision_recall(tp, fp, fn)
+    goals = {}
+    for goal in maze.goals:
+        gp = goal_points(maze, goal, agent.goal_near_m, resolution)
+        fired = agent.goal_cells_at(gp)[:, goal.colour_id] if len(gp) else np.zeros(0, bool)
+        goals[goal.colour] = bool(fired.any())
+    return {
+        "coverage": coverage,
+        "precision": precision,
+        "recall": recall,
+        "goal_recall": goals,
+        "n_points": int(len(pts)),
+    }

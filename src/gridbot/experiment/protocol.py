@@ -1,0 +1,178 @@
+"""The experiment's protocol: stages, odometry noise, faults, checkpoints.
+
+Defaults follow the paper §6.1 (30 min wall-follow, 30 min explore, 120 min blind); the
+``quick`` preset shortens the same protocol to about 10 robot-minutes for demos.
+All values live here, are visible in one place, and load from YAML with validation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from gridbot.errors import ConfigTypeError, ValidationError, check_keys
+
+Strategy = Literal["wall_follow", "explore", "blind"]
+STRATEGIES = ("wall_follow", "explore", "blind")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One stage: a decision strategy with vision on or off for ``seconds`` of robot time."""
+
+    name: str
+    seconds: float
+    strategy: Strategy
+    vision: bool = True
+    #: dead angular sectors of the field of view during this stage, degrees (a0, a1)
+    dead_sectors: tuple[tuple[float, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        where = f"Stage {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise ValidationError(f"Stage.name: must be a non-empty string (got {self.name!r})")
+        if isinstance(self.seconds, bool) or not isinstance(self.seconds, int | float):
+            raise ConfigTypeError(f"{where}: seconds must be a number (got {self.seconds!r})")
+        if self.seconds <= 0:
+            raise ValidationError(f"{where}: seconds must be > 0 (got {self.seconds})")
+        if self.strategy not in STRATEGIES:
+            raise ValidationError(
+                f"{where}: strategy must be one of {list(STRATEGIES)} (got {self.strategy!r})"
+            )
+        if not isinstance(self.vision, bool):
+            raise ConfigTypeError(f"{where}: vision must be true or false (got {self.vision!r})")
+        sectors = tuple(tuple(float(a) for a in s) for s in self.dead_sectors)
+        for s in sectors:
+            if len(s) != 2 or not s[0] < s[1]:
+                raise ValidationError(
+                    f"{where}: dead_sectors entries must be [a0, a1] with a0 < a1 (got {list(s)})"
+                )
+        object.__setattr__(self, "dead_sectors", sectors)
+
+
+@dataclass(frozen=True)
+class OdometryNoise:
+    """Odometry noise: ``none``, ``gaussian`` (per tick) or ``systematic`` (scale/bias).
+
+    Maps onto the world's noise models (:mod:`gridbot.world.odometry`).
+    """
+
+    kind: Literal["none", "gaussian", "systematic"] = "none"
+    sigma_v: float = 0.0  # m/s per tick (gaussian)
+    sigma_omega: float = 0.0  # rad/s per tick (gaussian)
+    scale_v: float = 1.0  # systematic
+    scale_omega: float = 1.0
+    bias_v: float = 0.0
+    bias_omega: float = 0.0  # rad/s
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("none", "gaussian", "systematic"):
+            raise ValidationError(
+                f"OdometryNoise.kind: must be 'none', 'gaussian' or 'systematic' (got {self.kind!r})"
+            )
+
+    def model(self):
+        """The world's noise model object."""
+        from gridbot.world import Gaussian, NoNoise, Systematic
+
+        if self.kind == "gaussian":
+            return Gaussian(sigma_v=self.sigma_v, sigma_omega=self.sigma_omega)
+        if self.kind == "systematic":
+            return Systematic(self.scale_v, self.scale_omega, self.bias_v, self.bias_omega)
+        return NoNoise()
+
+
+def _default_stages() -> tuple[Stage, ...]:
+    return (
+        Stage("wall_follow", 30 * 60.0, "wall_follow", vision=True),
+        Stage("explore", 30 * 60.0, "explore", vision=True),
+        Stage("blind", 120 * 60.0, "blind", vision=False),
+    )
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """Everything about a run that is not the world or the connectome."""
+
+    stages: tuple[Stage, ...] = field(default_factory=_default_stages)
+    odometry: OdometryNoise = field(default_factory=OdometryNoise)
+    checkpoint_every_s: float = 180.0  # robot seconds between checkpoints
+    weight_snapshot_every_s: float = 300.0
+    progress_every_s: float = 30.0
+    backend: Literal["numba", "numpy"] = "numba"
+
+    def __post_init__(self) -> None:
+        if not self.stages:
+            raise ValidationError("Protocol.stages: give at least one stage")
+        names = [s.name for s in self.stages]
+        if len(set(names)) != len(names):
+            raise ValidationError(f"Protocol.stages: stage names must be unique (got {names})")
+        for name in ("checkpoint_every_s", "weight_snapshot_every_s", "progress_every_s"):
+            if getattr(self, name) <= 0:
+                raise ValidationError(f"Protocol.{name}: must be > 0 (got {getattr(self, name)})")
+        if self.backend not in ("numba", "numpy"):
+            raise ValidationError(f"Protocol.backend: 'numba' or 'numpy' (got {self.backend!r})")
+
+    @property
+    def total_seconds(self) -> float:
+        return sum(s.seconds for s in self.stages)
+
+    @classmethod
+    def quick(cls) -> Protocol:
+        """About 10 robot-minutes: 3 min wall-follow, 3 min explore, 4 min blind."""
+        return cls(
+            stages=(
+                Stage("wall_follow", 180.0, "wall_follow"),
+                Stage("explore", 180.0, "explore"),
+                Stage("blind", 240.0, "blind", vision=False),
+            ),
+            checkpoint_every_s=60.0,
+            weight_snapshot_every_s=60.0,
+            progress_every_s=10.0,
+        )
+
+    # ---- (de)serialisation ----------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["stages"] = [
+            {**s, "dead_sectors": [list(x) for x in s["dead_sectors"]]} for s in d["stages"]
+        ]
+        return d
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "protocol") -> Protocol:
+        if not isinstance(data, dict):
+            raise ConfigTypeError(f"{where}: expected a mapping (got {type(data).__name__})")
+        check_keys(where, data, [f.name for f in fields(cls)])
+        kwargs: dict[str, Any] = dict(data)
+        if "stages" in data:
+            stages = []
+            for i, s in enumerate(data["stages"]):
+                check_keys(f"{where}.stages[{i}]", s, [f.name for f in fields(Stage)])
+                s = dict(s)
+                if "dead_sectors" in s:
+                    s["dead_sectors"] = tuple(tuple(x) for x in s["dead_sectors"])
+                stages.append(Stage(**s))
+            kwargs["stages"] = tuple(stages)
+        if "odometry" in data:
+            check_keys(
+                f"{where}.odometry", data["odometry"], [f.name for f in fields(OdometryNoise)]
+            )
+            kwargs["odometry"] = OdometryNoise(**data["odometry"])
+        return cls(**kwargs)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> Protocol:
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text()) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise ValidationError(f"{path}: cannot read protocol ({exc})") from None
+        return cls.from_dict(data, where=str(path))
+
+    def with_stage_changes(self, **changes: Any) -> Protocol:
+        """A copy whose every stage has ``changes`` applied (e.g. ``dead_sectors``)."""
+        return replace(self, stages=tuple(replace(s, **changes) for s in self.stages))
