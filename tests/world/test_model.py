@@ -99,6 +99,10 @@ def test_code_construction_validates():
         Maze(walls, Pose(1.0, 0.05))
     with pytest.raises(WorldError, match="is not on a wall: no wall 5"):
         Maze(walls, Pose(1.0, 1.0), (Goal("red", 5, (0, 1)),))
+    box = walls + (Wall((2, 2), (0, 2)), Wall((0, 2), (0, 0)))
+    with pytest.raises(WorldError, match=r"goals\[0\]\.side: goal 'red' is not on a wall face"):
+        Maze(box, Pose(1.0, 1.0), (Goal("red", 2, (0.5, 1.5), side=-1),))  # faces outside
+    Maze(box, Pose(1.0, 1.0), (Goal("red", 2, (0.5, 1.5), side=1),))
     with pytest.raises(WorldError, match="must differ from start"):
         Wall((1, 1), (1, 1))
 

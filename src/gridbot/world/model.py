@@ -215,6 +215,22 @@ class Maze:
                 f"is inside or touching a wall (clearance {clearance:.3f} m); move the start "
                 "into free space",
             )
+        for i, goal in enumerate(self.goals):
+            wall = self.walls[goal.wall]
+            s = (goal.extent[0] + goal.extent[1]) / 2
+            probe = (
+                np.asarray(wall.start)
+                + wall.direction * s
+                + wall.normal * goal.side * (wall.thickness / 2 + 0.02)
+            )
+            if not geometry.is_free(self, probe[None, :], 0.01)[0]:
+                raise _fail(
+                    where,
+                    f"goals[{i}].side",
+                    f"goal {goal.colour!r} is not on a wall face that looks into the free space "
+                    f"reachable from the start (side {goal.side:+d} of wall {goal.wall}); "
+                    "use the other side",
+                )
 
     def _check_goal(self, where: str, fieldname: str, goal: Goal) -> None:
         if not isinstance(goal, Goal):
