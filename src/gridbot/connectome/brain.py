@@ -73,7 +73,9 @@ class Brain:
         self.centre = (0.0, 0.0)
         self._token_prev = -1
         b = self.sim.built
-        self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc")}
+        self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc",
+                                                 "speed", "rot", "sbc", "gdc", "sdc")}  # fmt: skip
+        self._ext = b.ext  # live view of the engine's external currents (input ports)
         self._spiked = b.spiked
         deg_max = 360.0 / cfg.head_direction.n_cells
         self._omega_max = min(cfg.motor.max_omega, math.radians(deg_max) / cfg.dt)
@@ -112,6 +114,7 @@ class Brain:
             pat[cell_index(cell[0] + conn.disc[:, 0], cell[1] + conn.disc[:, 1], n)] = 1.0
             inputs[name] = pat
         sim.step(inputs)
+        self._ext[:] = 0.0
         self._token_prev = 0
         self._ready = True
 
@@ -120,19 +123,25 @@ class Brain:
         """One 10 ms tick; returns the motor command ``(v, omega)``."""
         if not self._ready:
             raise SimulationError("Brain.step: call reset(heading_deg, position) first")
-        enc = self.encoder
+        enc, ext, sl = self.encoder, self._ext, self._sl
         d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
-        inputs = {"speed": d, "rot": rot, "sbc": enc.scan(scan), "gdc": enc.colour(colour, scan)}
-        if decision_drive is not None:
-            dd = np.asarray(decision_drive, dtype=float)
-            if dd.shape != (self.n_sdc,):
-                raise ValidationError(
-                    f"Brain.step: decision_drive must have shape ({self.n_sdc},) (got {dd.shape})"
-                )
-            inputs["sdc"] = dd * self.conn.config.step.drive_gain
-        if recruit_drive:
-            inputs["relay1"] = float(recruit_drive)
-        self.sim.step(inputs)
+        dd = np.zeros(self.n_sdc) if decision_drive is None else np.asarray(decision_drive, float)
+        if dd.shape != (self.n_sdc,) or not np.all(np.isfinite(dd)):
+            raise ValidationError(
+                f"Brain.step: decision_drive must be {self.n_sdc} finite numbers (got {dd!r})"
+            )
+        rec = float(recruit_drive)
+        if not math.isfinite(rec):
+            raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
+        # the ports are written in place every tick (what Simulator.step(inputs) does,
+        # without its per-call name and shape checks)
+        ext[sl["speed"]] = d
+        ext[sl["rot"]] = rot
+        ext[sl["sbc"]] = enc.scan(scan)
+        ext[sl["gdc"]] = enc.colour(colour, scan)
+        ext[sl["sdc"]] = dd * self.conn.config.step.drive_gain
+        ext[sl["relay1"]] = rec
+        self.sim.step(None)
         self._after_tick()
         return self.command()
 

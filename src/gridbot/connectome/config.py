@@ -85,7 +85,7 @@ class GridConfig(_Section):
 
     spacings: tuple[float, ...] = (0.25, 0.55, 1.0)
     n_side: int = 10
-    bump_radius: float = 2.0  # cells; 2.0 lights 13 cells
+    bump_radius: float = 1.0  # cells; 1.0 lights 5 cells (centre + 4 flanks), 2.0 lights 13
     turn_inhibition: float = 2.0  # x-integrator -> y-integrator hold, in thresholds
     _checks = (
         ("n_side", {"low": 3, "integer": True}),

@@ -42,7 +42,8 @@ class Connectome:
       ``disc``: bump offsets (cells);
     - ``sbc_offsets_deg``, ``sbc_bands``: the SBC grid (band-major);
     - ``bc_deg``, ``sdc_deg``: preferred allocentric directions;
-    - ``pc_projections``: ``{"pc0": [...], "pc1": [...]}`` the plastic GC -> PC projections.
+    - ``gc_pc``: the plastic GC -> PC projections (one per layer); ``tonic_pc`` is the
+      PC1 excitability synapse.
     """
 
     def __init__(self, config: ConnectomeConfig | dict | None = None) -> None:
@@ -83,11 +84,8 @@ class Connectome:
         self.sbc_bands = np.array(s.band_edges)
         self.bc_deg = np.arange(cfg.border.n_directions) * 360.0 / cfg.border.n_directions
         self.sdc_deg = np.arange(cfg.step.n_directions) * 360.0 / cfg.step.n_directions
-        self.pc_projections = {
-            "pc0": [f"{g}_pc0" for g in self.gc_layers],
-            "pc1": [f"{g}_pc1" for g in self.gc_layers],
-        }
-        self.pc_wmax = dict(zip(("pc0", "pc1"), field_weights(cfg), strict=True))
+        self.gc_pc = [f"{g}_pc" for g in self.gc_layers]
+        self.w_gc_pc, self.w_tonic_pc = field_weights(cfg)
 
     @property
     def populations(self) -> list[str]:

@@ -105,10 +105,9 @@ def gc_pattern(conn, positions: np.ndarray) -> list[np.ndarray]:
 def pc_current(conn, sim, positions: np.ndarray) -> np.ndarray:
     """``(k, n_pc)`` GC -> PC current at ``positions`` from the learned weights."""
     pats = gc_pattern(conn, positions)
-    cur = 0.0
-    for k, name in enumerate(conn.gc_layers):
-        W = sim.weights(f"{name}_pc0") + sim.weights(f"{name}_pc1")
-        cur = cur + pats[k] @ W
+    cur = sim.weights("tonic_pc")[0][None, :]  # the tonic cell fires every tick
+    for k, proj in enumerate(conn.gc_pc):
+        cur = cur + pats[k] @ sim.weights(proj)
     return cur
 
 
@@ -119,11 +118,11 @@ def pc_firing(conn, sim, positions: np.ndarray) -> np.ndarray:
 def pc_types(conn, sim) -> np.ndarray:
     """Per PC: -1 not recruited, 0 PC0 (border), 1 PC1 (general)."""
     out = np.full(conn.config.place.n_cells, -1)
-    for t, kind in ((0, "pc0"), (1, "pc1")):
-        has = np.zeros_like(out, dtype=bool)
-        for proj in conn.pc_projections[kind]:
-            has |= sim.synapses(proj).any(axis=0)
-        out[has] = t
+    has = np.zeros(out.size, dtype=bool)
+    for proj in conn.gc_pc:
+        has |= sim.synapses(proj).any(axis=0)
+    out[has] = 0
+    out[has & sim.synapses("tonic_pc")[0]] = 1
     return out
 
 
