@@ -176,3 +176,14 @@ def test_short_soak_is_clean(maze):
     assert maze.is_free(poses[:, :2], clearance=maze.robot.radius - 0.01).all()
     assert np.ptp(poses[:, 1]) > 1.0  # it went somewhere
     world.close()
+
+
+def test_state_from_another_world_is_refused(maze):
+    from gridbot.errors import SimulationError
+
+    a = MazeWorld(maze)
+    b = MazeWorld(maze, odometry=Gaussian(0.01, 0.0))
+    with pytest.raises(SimulationError, match="state comes from a different world"):
+        b.set_state(a.get_state())
+    a.close()
+    b.close()

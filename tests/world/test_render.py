@@ -48,3 +48,17 @@ def test_render_size_is_checked(world):
 
     with pytest.raises(ValidationError, match="image size must be within"):
         world.render_rgbd(5000, 10)
+
+
+def test_record_gif(world, tmp_path):
+    from PIL import Image
+
+    from gridbot.world.drive import RandomWalk
+    from gridbot.world.render import record
+
+    world.reset()
+    n = record(world, RandomWalk(0.3, 1.5, seed=0), 100, tmp_path / "v.gif", every=20)
+    assert n == 5
+    with Image.open(tmp_path / "v.gif") as im:
+        assert im.n_frames == 5 and im.size == (320, 120)
+    assert world.tick == 100

@@ -10,6 +10,8 @@ The observation never contains the true pose; :meth:`MazeWorld.true_pose` is for
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
 from typing import Any
 
@@ -44,6 +46,11 @@ class MazeWorld:
         self.physics = physics or PhysicsOptions()
         self.seed = seed
         self.xml = build_mjcf(maze, self.physics)
+        noise = self.odometry_noise
+        noise_id = repr(noise) if dataclasses.is_dataclass(noise) else type(noise).__qualname__
+        self.fingerprint = hashlib.sha256(
+            (self.xml + repr(self.scan_config) + noise_id).encode()
+        ).hexdigest()[:16]
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -201,6 +208,7 @@ class MazeWorld:
         buf = np.empty(mujoco.mj_stateSize(self.model, self._state_sig))
         mujoco.mj_getState(self.model, self.data, buf, self._state_sig)
         return {
+            "world": self.fingerprint,
             "mujoco": buf,
             "tick": self.tick,
             "seed": self.seed,
@@ -212,6 +220,12 @@ class MazeWorld:
         }
 
     def set_state(self, state: dict) -> None:
+        """Restore a :meth:`get_state` of a world with the same maze, sensors and noise."""
+        if state.get("world") != self.fingerprint:
+            raise SimulationError(
+                "MazeWorld.set_state: the state comes from a different world (maze, physics, "
+                f"scan or odometry model differ: {state.get('world')} != {self.fingerprint})"
+            )
         buf = np.asarray(state["mujoco"], dtype=float)
         if buf.shape != (mujoco.mj_stateSize(self.model, self._state_sig),):
             raise SimulationError(

@@ -71,3 +71,25 @@ def render_rgbd(world, width: int = 320, height: int = 240) -> tuple[np.ndarray,
 def depth_to_ranges(depth_row: np.ndarray, fov: float) -> np.ndarray:
     """Distances along each column's ray from one depth-image row (optical-axis metres)."""
     return depth_row / np.cos(column_angles(len(depth_row), fov))
+
+
+def record(world, driver, n_ticks: int, path, *, every: int = 10, width: int = 160,
+           height: int = 120, fps: int = 10) -> int:  # fmt: skip
+    """Drive ``n_ticks`` ticks with ``driver(obs) -> (v, omega)`` and save every
+    ``every``-th camera frame as an animated GIF (RGB left, depth right). Returns the
+    number of frames. The world is stepped from its current state, not reset."""
+    from PIL import Image
+
+    if every < 1 or n_ticks < 1:
+        raise ValidationError(f"record: need n_ticks >= 1 and every >= 1 (got {n_ticks}, {every})")
+    range_max = world.unwrapped.scan_config.range_max
+    frames = []
+    obs = None
+    for k in range(n_ticks):
+        obs = world.step(*driver(obs)) if obs is not None else world.step(0.0, 0.0)
+        if k % every == 0:
+            rgb, depth = render_rgbd(world.unwrapped, width, height)
+            grey = (255 * (1 - np.clip(depth, 0, range_max) / range_max)).astype(np.uint8)
+            frames.append(Image.fromarray(np.hstack([rgb, np.repeat(grey[..., None], 3, 2)])))
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=1000 // fps, loop=0)
+    return len(frames)
