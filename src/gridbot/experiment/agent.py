@@ -24,6 +24,9 @@ from gridbot.experiment.protocol import Protocol, Stage
 from gridbot.experiment.recorder import Recorder
 from gridbot.seeding import derive_int
 
+#: columns of the per-tick table ``tick`` in the recording
+TICK_COLUMNS = ["x", "y", "heading_deg", "odo_v", "odo_omega", "cmd_v", "cmd_omega", "stage"]
+
 
 class Agent:
     def __init__(self, maze: Any, protocol: Protocol, seed: int, connectome_config: Any = None):
@@ -50,6 +53,8 @@ class Agent:
         self.clearance_m = self.border_near_m - maze.robot.radius
         self.n_bc = cfg.border.n_directions
         self.world: Any = self.base
+        self._stage_k = 0
+        self.decode_every = 10  # ticks between decoded-pose samples (0.1 s)
         self.wrappers: list[Any] = []
         self.v = self.omega = 0.0
         self.decision = Decision(np.zeros(cfg.step.n_directions), 0.0)
@@ -82,20 +87,23 @@ class Agent:
             w = VisionOff(w)
             self.wrappers.append(w)
         self.world = w
+        self._stage_k = [s.name for s in self.protocol.stages].index(stage.name)
 
     def declare_recording(self, rec: Recorder) -> None:
-        rec.series("pose/true", (3,))
-        rec.series("pose/decoded", (3,))
-        rec.series("odometry", (2,))
-        rec.series("command", (2,))
-        rec.series("stage", (), np.int8)
+        rec.series("tick", (len(TICK_COLUMNS),), np.float64)
+        rec.attrs("tick")["columns"] = json.dumps(TICK_COLUMNS)
+        rec.series("decoded/tick", (), np.int64)
+        rec.series("decoded/pose", (3,))
         rec.declare_events("spikes")
         rec.series("collisions", (), np.int64)
         layers = {k: [s.start, s.stop] for k, s in self._sl.items()}
         rec.attrs()["layers"] = json.dumps(layers)
 
     # ---- one tick -----------------------------------------------------------------------
-    def tick(self, strategy: Strategy, stage: Stage, counters: Any, rec: Recorder) -> None:
+    def tick(
+        self, tick: int, strategy: Strategy, stage: Stage, counters: Any, rec: Recorder
+    ) -> None:
+        """Robot tick ``tick`` (0-based; row ``tick`` of every per-tick series)."""
         raw = self.base.step(self.v, self.omega)
         obs = raw
         for w in self.wrappers:
@@ -104,18 +112,21 @@ class Agent:
         v, omega = brain.step(
             obs.scan, obs.colour, obs.odometry, self.decision.drive, self.decision.recruit
         )
-        tick = self.sim.tick
         act = self._activity(tick)
         self.decision = strategy.decide(act)
         self.v, self.omega = v, omega
         true = self.base.true_pose()
-        pos = brain.position()
-        dec = (pos[0], pos[1], act.heading_deg)
-        rec.append("pose/true", (true[0], true[1], math.degrees(true[2]) % 360.0))
-        rec.append("pose/decoded", dec)
-        rec.append("odometry", obs.odometry)
-        rec.append("command", (v, omega))
-        rec.append("stage", self._stage_index(stage))
+        buf = rec.buffer("tick")
+        row = buf.row()
+        row[0], row[1], row[2] = true[0], true[1], math.degrees(true[2]) % 360.0
+        row[3], row[4] = obs.odometry
+        row[5], row[6] = v, omega
+        row[7] = self._stage_k
+        buf.commit()
+        if tick % self.decode_every == 0:
+            pos = brain.position()
+            rec.append("decoded/tick", tick)
+            rec.append("decoded/pose", (pos[0], pos[1], act.heading_deg))
         rec.events("spikes", tick, np.flatnonzero(self._spiked))
         if raw.new_collisions:
             counters.collisions[stage.name] += 1
@@ -123,9 +134,6 @@ class Agent:
             rec.append("collisions", tick)
         if not stage.vision:
             self._score_blind(raw, true, counters)
-
-    def _stage_index(self, stage: Stage) -> int:
-        return [s.name for s in self.protocol.stages].index(stage.name)
 
     def _activity(self, tick: int) -> Activity:
         sp, sl = self._spiked, self._sl

@@ -38,6 +38,15 @@ class _Buffer:
             if self.n == len(self.buf):
                 self.flush()
 
+    def row(self) -> np.ndarray:
+        """The next row to fill in place; :meth:`commit` it afterwards (no copies)."""
+        return self.buf[self.n]
+
+    def commit(self) -> None:
+        self.n += 1
+        if self.n == len(self.buf):
+            self.flush()
+
     def flush(self) -> None:
         if self.n:
             ds = self.dataset
@@ -86,8 +95,11 @@ class Recorder:
         )
         self._buffers[name] = _Buffer(ds, self.flush_every)
 
-    def attrs(self, group: str = "/") -> h5py.AttributeManager:
-        return self.file.require_group(group).attrs
+    def attrs(self, name: str = "/") -> h5py.AttributeManager:
+        """Attributes of a group or dataset (a missing group is created)."""
+        if name in self.file:
+            return self.file[name].attrs
+        return self.file.require_group(name).attrs
 
     # ---- writing ----------------------------------------------------------------------------
     def append(self, name: str, rows: Any) -> None:
@@ -96,6 +108,10 @@ class Recorder:
         except KeyError:
             raise ValidationError(f"Recorder: series {name!r} was not declared") from None
         buf.append(rows)
+
+    def buffer(self, name: str) -> _Buffer:
+        """Direct access to a series' buffer for hot loops (``row()`` then ``commit()``)."""
+        return self._buffers[name]
 
     def events(self, group: str, tick: int, indices: np.ndarray) -> None:
         """Append sparse events (e.g. spikes of one layer in one tick) to ``group``."""

@@ -12,18 +12,22 @@ import numpy as np
 from gridbot.experiment import metrics
 
 
-def _series(rec: Path) -> dict[str, np.ndarray]:
+def pose_errors(rec: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ticks, heading error in degrees, position error in m) at the decoded samples."""
     with h5py.File(rec, "r") as f:
-        return {k: f[k][()] for k in ("pose/true", "pose/decoded", "stage", "command")}
+        table = f["tick"][()]
+        ticks = f["decoded/tick"][()]
+        dec = f["decoded/pose"][()]
+    true = table[ticks, :3]
+    herr = np.abs((dec[:, 2] - true[:, 2] + 180.0) % 360.0 - 180.0)
+    perr = np.hypot(dec[:, 0] - true[:, 0], dec[:, 1] - true[:, 1])
+    return ticks, herr, perr
 
 
 def build_report(run: Any, status: str) -> dict:
     """All figures of merit of a finished run, as plain JSON-able data."""
     agent = run.agent
-    s = _series(run.out / "recording.h5")
-    true, dec = s["pose/true"], s["pose/decoded"]
-    herr = np.abs((dec[:, 2] - true[:, 2] + 180.0) % 360.0 - 180.0)
-    perr = np.hypot(dec[:, 0] - true[:, 0], dec[:, 1] - true[:, 1])
+    _, herr, perr = pose_errors(run.out / "recording.h5")
     pc0, pc1 = agent.pc_counts()
     maps = metrics.map_quality(agent)
     c = run.counters

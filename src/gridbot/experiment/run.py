@@ -183,7 +183,7 @@ class Run:
                 self.agent.enter_stage(stage)
                 strategy = self.strategies[k]
                 while self.tick < end:
-                    self.agent.tick(strategy, stage, self.counters, self.recorder)
+                    self.agent.tick(self.tick, strategy, stage, self.counters, self.recorder)
                     self.tick += 1
                     if self.tick % every_w == 0:
                         self.agent.snapshot_weights(self.recorder, self.tick)

@@ -127,13 +127,11 @@ def all_figures(run: Any, report: dict) -> None:
     names = [s.name for s in run.protocol.stages]
     vision = np.array([s.vision for s in run.protocol.stages])
     with h5py.File(run.out / "recording.h5", "r") as f:
-        true = f["pose/true"][()]
-        dec = f["pose/decoded"][()]
-        stage = f["stage"][()]
+        table = f["tick"][()]
         sp_t = f["spikes/tick"][()]
         sp_i = f["spikes/index"][()]
         layers = json.loads(f.attrs["layers"])
-    ticks = np.arange(len(true))
+    true, stage = table[:, :3], table[:, 7].astype(np.int64)
 
     fig, ax = plt.subplots(figsize=(6.4, 5.6))
     plot_trajectories(maze, true, stage, names, ax=ax)
@@ -207,8 +205,9 @@ def all_figures(run: Any, report: dict) -> None:
     plot_recruitment(recruit, types, dt, np.cumsum(run.stage_ticks), names, ax=ax)
     _save(fig, out / "recruitment.png")
 
-    herr = np.abs((dec[:, 2] - true[:, 2] + 180) % 360 - 180)
-    perr = np.hypot(*(dec[:, :2] - true[:, :2]).T)
+    from gridbot.experiment.report import pose_errors
+
+    ticks, herr, perr = pose_errors(run.out / "recording.h5")
     fig, axes = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
     plot_errors(ticks * dt, herr, perr, clearance=agent.clearance_m, axes=axes)
     _save(fig, out / "errors.png")

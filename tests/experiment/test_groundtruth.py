@@ -1,0 +1,30 @@
+import numpy as np
+
+from gridbot.experiment.groundtruth import ray_distances, true_border_directions
+from gridbot.world import Maze, MazeWorld
+from gridbot.world.geometry import sample_free_poses
+
+
+def test_ray_caster_agrees_with_mujoco_on_plain_walls():
+    maze = Maze.default()
+    world = MazeWorld(maze, seed=0)
+    poses = sample_free_poses(maze, np.random.default_rng(3), 40, 0.15)
+    errs = []
+    for x, y, h in poses:
+        world.place((x, y, h))
+        d, colour = world.scan_at(world.ray_angles)
+        g = ray_distances(maze, [[x, y]], h + world.ray_angles)[0]
+        ok = np.isfinite(d) & np.isfinite(g) & (colour < 0)  # goal patches stand off the wall
+        errs.append(np.abs(d[ok] - g[ok]))
+    errs = np.concatenate(errs)
+    assert errs.size > 1000
+    assert errs.max() < 1e-3
+
+
+def test_true_borders_in_a_corridor_of_known_width():
+    maze = Maze.default()
+    s = maze.start
+    near = true_border_directions(maze, [[s.x, s.y]], 36, 0.4)[0]
+    dist = ray_distances(maze, [[s.x, s.y]], np.radians(np.arange(36) * 10 + 5))[0]
+    # each 10-degree bin is near iff some ray in it is closer than 0.4 m; check the centre ray
+    assert near[dist < 0.39].all()

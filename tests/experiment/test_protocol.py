@@ -1,0 +1,44 @@
+import pytest
+
+from gridbot.errors import ValidationError
+from gridbot.experiment.protocol import Protocol, Stage
+
+
+def test_defaults_follow_the_paper():
+    p = Protocol()
+    assert [s.seconds for s in p.stages] == [1800.0, 1800.0, 7200.0]
+    assert [s.vision for s in p.stages] == [True, True, False]
+    assert 540 <= Protocol.quick().total_seconds <= 660
+
+
+def test_round_trip_through_dict():
+    p = Protocol.quick()
+    assert Protocol.from_dict(p.to_dict()) == p
+
+
+@pytest.mark.parametrize(
+    "data, match",
+    [
+        ({"stagse": []}, r"unknown key 'stagse' \(did you mean 'stages'\?\)"),
+        ({"stages": [{"name": "a", "seconds": -1, "strategy": "explore"}]}, "seconds must be > 0"),
+        (
+            {"stages": [{"name": "a", "seconds": 5, "strategy": "wander"}]},
+            "strategy must be one of",
+        ),
+        (
+            {"stages": [{"name": "a", "seconds": 5, "strategy": "blind", "vison": False}]},
+            "did you mean 'vision'",
+        ),
+        ({"checkpoint_every_s": 0}, "checkpoint_every_s: must be > 0"),
+        ({"odometry": {"kind": "gauss"}}, "OdometryNoise.kind"),
+        ({"stages": []}, "at least one stage"),
+    ],
+)
+def test_bad_protocols_name_the_field(data, match):
+    with pytest.raises(ValidationError, match=match):
+        Protocol.from_dict(data)
+
+
+def test_stage_names_unique():
+    with pytest.raises(ValidationError, match="unique"):
+        Protocol(stages=(Stage("a", 1, "explore"), Stage("a", 1, "blind")))

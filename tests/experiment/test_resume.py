@@ -1,0 +1,53 @@
+"""A run killed mid-way and resumed ends identical to an uninterrupted run."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from gridbot.experiment.run import Run
+from gridbot.world import Maze
+
+TIMING = ("wall_seconds", "real_time_factor")
+
+
+def _datasets(path):
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(
+            lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None
+        )
+    return out
+
+
+def test_kill_and_resume_matches_uninterrupted(tmp_path, tiny_protocol):
+    maze = Maze.default()
+    a = Run(tmp_path / "a", maze, tiny_protocol, seed=3, progress=False)
+    rep_a = a.execute()
+    assert rep_a["status"] == "complete"
+
+    b = Run(tmp_path / "b", maze, tiny_protocol, seed=3, progress=False, stop_after_ticks=1370)
+    assert b.execute()["status"] == "interrupted"
+    # the recording is flushed and readable at the kill
+    with h5py.File(tmp_path / "b" / "recording.h5") as f:
+        assert f["tick"].shape[0] == 1370
+    rep_b = Run.resume(tmp_path / "b", progress=False).execute()
+
+    ja = json.loads((tmp_path / "a" / "report.json").read_text())
+    jb = json.loads((tmp_path / "b" / "report.json").read_text())
+    for k in TIMING:
+        ja.pop(k), jb.pop(k)
+    assert ja == jb
+    assert rep_b["status"] == "complete"
+    da, db = _datasets(tmp_path / "a" / "recording.h5"), _datasets(tmp_path / "b" / "recording.h5")
+    assert da.keys() == db.keys()
+    for name in da:
+        np.testing.assert_array_equal(da[name], db[name], err_msg=name)
+
+
+def test_resume_without_checkpoint_is_a_clear_error(tmp_path):
+    from gridbot.errors import ValidationError
+
+    with pytest.raises(ValidationError, match="no checkpoint.pkl"):
+        Run.resume(tmp_path)
