@@ -46,8 +46,8 @@ def test_yaml_round_trip(tmp_path, maze):
 def test_distance_and_freedom_agree_with_the_room(maze, data):
     xmin, ymin, xmax, ymax = maze.bounds()
     t = maze.walls[0].thickness
-    px = data.draw(st.floats(xmin + t + 0.001, xmax - t - 0.001))
-    py = data.draw(st.floats(ymin + t + 0.001, ymax - t - 0.001))
+    px = data.draw(st.floats(xmin + t + 0.003, xmax - t - 0.003))  # off the 2 mm patches
+    py = data.draw(st.floats(ymin + t + 0.003, ymax - t - 0.003))
     p = np.array([[px, py]])
     expected = min(px - (xmin + t), (xmax - t) - px, py - (ymin + t), (ymax - t) - py)
     assert np.isclose(maze.distance_to_walls(p)[0], expected, atol=1e-9)
