@@ -144,13 +144,16 @@ class BenchDriver:
         self.sdc = np.zeros((n_ticks, 8))
         self.sdc[np.arange(n_ticks), np.repeat(rng.integers(0, 8, n_ticks // 50 + 1), 50)[
             :n_ticks]] = 1.5  # fmt: skip
-        self.pc = np.zeros((n_ticks, N_PC))
-        recruit = np.arange(0, n_ticks, 97)  # the recruitment drive, one new PC each time
-        self.pc[recruit, np.arange(recruit.size) % N_PC] = 100.0
+        self.recruit = {int(t): k % N_PC for k, t in enumerate(range(0, n_ticks, 97))}
 
     def inputs(self, t: int) -> dict[str, np.ndarray]:
-        return {"speed": self.speed[t : t + 1], "rot": self.rot[t], "sbc": self.sbc[t],
-                "gdc": self.gdc[t], "sdc": self.sdc[t], "pc": self.pc[t]}  # fmt: skip
+        out = {"speed": self.speed[t : t + 1], "rot": self.rot[t], "sbc": self.sbc[t],
+               "gdc": self.gdc[t], "sdc": self.sdc[t]}  # fmt: skip
+        if t in self.recruit:  # the recruitment drive: one new PC every 97 ticks
+            pc = np.zeros(N_PC)
+            pc[self.recruit[t]] = 100.0
+            out["pc"] = pc
+        return out
 
 
 def seed_bumps(sim) -> None:
