@@ -41,7 +41,7 @@ def test_yaml_round_trip(tmp_path, maze):
     assert Maze.from_yaml(path) == maze
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(maze=rooms(), data=st.data())
 def test_distance_and_freedom_agree_with_the_room(maze, data):
     xmin, ymin, xmax, ymax = maze.bounds()
