@@ -32,7 +32,10 @@ def rooms(draw):
 
 
 @settings(
-    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=25,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
 )
 @given(maze=rooms())
 def test_yaml_round_trip(tmp_path, maze):
@@ -60,7 +63,10 @@ def test_distance_and_freedom_agree_with_the_room(maze, data):
 
 
 @settings(
-    max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=10,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
 )
 @given(w_m=st.floats(1.0, 3.0), h_m=st.floats(1.0, 2.5), res=st.sampled_from([0.02, 0.05]))
 def test_ros_map_walls_cover_exactly_the_occupied_cells(tmp_path, w_m, h_m, res):
