@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env
 from gridbot.errors import ValidationError
 from gridbot.world import Gaussian
 from gridbot.world.faults import VisionOff
-from gridbot.world.gym_env import ENV_ID, register_envs
+from gridbot.world.gym_env import ENV_ID, GridbotMazeEnv, register_envs
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -63,3 +63,14 @@ def test_observations_are_in_their_spaces():
     with pytest.raises(ValidationError, match="unknown key 'random_strat'"):
         env.reset(options={"random_strat": True})
     env.close()
+
+
+def test_reset_pose_option_and_render_mode_check():
+    env = gym.make(ENV_ID)
+    obs, info = env.reset(seed=1, options={"pose": (-2.4, 3.8, np.pi / 2)})
+    assert info["tick"] == 0
+    assert env.unwrapped.world.true_pose() == pytest.approx([-2.4, 3.8, np.pi / 2])
+    assert (obs["colour"][28:36] == 0).all()  # facing the red goal
+    env.close()
+    with pytest.raises(ValidationError, match="render_mode: must be None or 'rgb_array'"):
+        GridbotMazeEnv(render_mode="human")  # (gym.make would wrap it in HumanRendering)
