@@ -38,7 +38,9 @@ def main(args: argparse.Namespace) -> int:
     maze = Maze.from_yaml(args.file, max_extent=args.max_extent) if args.file else Maze.default()
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    ax = plot_maze(maze)
+    from gridbot.world.default import DIMENSIONS
+
+    ax = plot_maze(maze, marks=() if args.file else DIMENSIONS)
     if args.camera:
         from gridbot.world.mujoco_world import MazeWorld
 

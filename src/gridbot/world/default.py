@@ -62,6 +62,18 @@ NAMES = (
 )
 
 
+#: Dimension lines for drawings of the default maze: (from, to, label), in metres.
+DIMENSIONS: tuple[tuple[tuple[float, float], tuple[float, float], str], ...] = (
+    ((-0.55, 1.2), (0.55, 1.2), "1.10"),
+    ((-2.95, 4.2), (-1.85, 4.2), "1.10"),
+    ((1.85, 1.0), (2.95, 1.0), "1.10"),
+    ((1.2, 1.9), (1.2, 3.0), "1.10"),
+    ((-1.85, 3.35), (1.85, 3.35), "3.70"),
+    ((0.75, 0.0), (0.75, 1.9), "1.90"),
+    ((-1.6, 3.0), (-1.6, 4.9), "1.90"),
+)
+
+
 def walls_from_outline(
     outline, thickness: float = THICKNESS, height: float = HEIGHT, names=()
 ) -> tuple[Wall, ...]:

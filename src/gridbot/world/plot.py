@@ -19,8 +19,11 @@ def _axes(ax, figsize=(6.4, 5.6)):
     return ax
 
 
-def plot_maze(maze: Maze, ax=None, *, dimensions: bool = True, start: bool = True):
-    """Top view: walls, goal patches in their colours, start pose arrow, axes in metres."""
+def plot_maze(
+    maze: Maze, ax=None, *, dimensions: bool = True, start: bool = True, marks=()
+):  # fmt: skip
+    """Top view: walls, goal patches in their colours, start pose arrow, axes in metres.
+    ``marks`` are extra dimension lines ``(from, to, label)`` (e.g. ``default.DIMENSIONS``)."""
     from matplotlib.patches import Polygon
 
     ax = _axes(ax)
@@ -47,6 +50,10 @@ def plot_maze(maze: Maze, ax=None, *, dimensions: bool = True, start: bool = Tru
             zorder=5,
         )
         ax.text(s.x + 0.15, s.y - 0.12, "start", fontsize=8, color="tab:purple")
+    for a, b, text in marks:
+        _dimension(
+            ax, a, b, f"{text} m", rot=90 if abs(b[0] - a[0]) < 1e-9 else 0, colour="tab:blue"
+        )
     xmin, ymin, xmax, ymax = maze.bounds()
     if dimensions:
         _dimension(ax, (xmin, ymin - 0.3), (xmax, ymin - 0.3), f"{xmax - xmin:.2f} m")
@@ -67,10 +74,11 @@ def _circle(centre, radius):
     return Circle(centre, radius, fc="tab:purple", alpha=0.35, ec="tab:purple", zorder=4)
 
 
-def _dimension(ax, a, b, text, rot=0):
-    ax.annotate("", xy=b, xytext=a, arrowprops={"arrowstyle": "<->", "lw": 0.8})
+def _dimension(ax, a, b, text, rot=0, colour="k"):
+    arrow = {"arrowstyle": "<->", "lw": 0.8, "color": colour, "shrinkA": 0, "shrinkB": 0}
+    ax.annotate("", xy=b, xytext=a, arrowprops=arrow)
     mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
-    ax.text(*mid, text, ha="center", va="center", rotation=rot, fontsize=8,
+    ax.text(*mid, text, ha="center", va="center", rotation=rot, fontsize=7, color=colour,
             bbox={"fc": "white", "ec": "none", "pad": 1})  # fmt: skip
 
 
