@@ -63,7 +63,7 @@ class OdometryConfig(_Section):
     The rotation cells count one degree of turn per spike (the HDC ring has 360 cells).
     """
 
-    distance_per_spike: float = 0.004
+    distance_per_spike: float = 0.003  # max counted speed 0.3 m/s = the robot max_v
     _checks = (("distance_per_spike", POS),)
 
 
@@ -83,7 +83,7 @@ class HeadDirectionConfig(_Section):
 class GridConfig(_Section):
     """Grid-cell layers: one n_side x n_side torus per spacing (metres)."""
 
-    spacings: tuple[float, ...] = (0.25, 0.55, 1.0)
+    spacings: tuple[float, ...] = (0.25, 0.7, 1.0)  # 0.55 aliases at 4.98 m (docs)
     n_side: int = 10
     bump_radius: float = 1.0  # cells; 1.0 lights 5 cells (centre + 4 flanks), 2.0 lights 13
     turn_inhibition: float = 2.0  # x-integrator -> y-integrator hold, in thresholds

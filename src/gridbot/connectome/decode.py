@@ -102,17 +102,19 @@ def gc_pattern(conn, positions: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def pc_current(conn, sim, positions: np.ndarray) -> np.ndarray:
-    """``(k, n_pc)`` GC -> PC current at ``positions`` from the learned weights."""
+def pc_current(conn, sim, positions: np.ndarray, cells=None) -> np.ndarray:
+    """``(k, n_pc)`` GC -> PC current at ``positions`` from the learned weights (only the
+    PC columns ``cells`` if given)."""
+    cols = slice(None) if cells is None else np.asarray(cells)
     pats = gc_pattern(conn, positions)
-    cur = sim.weights("tonic_pc")[0][None, :]  # the tonic cell fires every tick
+    cur = sim.weights("tonic_pc")[0][None, cols]  # the tonic cell fires every tick
     for k, proj in enumerate(conn.gc_pc):
-        cur = cur + pats[k] @ sim.weights(proj)
+        cur = cur + pats[k] @ sim.weights(proj)[:, cols]
     return cur
 
 
-def pc_firing(conn, sim, positions: np.ndarray) -> np.ndarray:
-    return pc_current(conn, sim, positions) >= conn.config.place.threshold
+def pc_firing(conn, sim, positions: np.ndarray, cells=None) -> np.ndarray:
+    return pc_current(conn, sim, positions, cells) >= conn.config.place.threshold
 
 
 def pc_types(conn, sim) -> np.ndarray:
@@ -152,7 +154,7 @@ def place_fields(conn, sim, xs: np.ndarray, ys: np.ndarray) -> dict[str, np.ndar
     pts = np.stack([gx.ravel(), gy.ravel()], axis=1)
     fire = np.zeros((pts.shape[0], pcs.size), bool)
     for lo in range(0, pts.shape[0], 20000):
-        fire[lo : lo + 20000] = pc_firing(conn, sim, pts[lo : lo + 20000])[:, pcs]
+        fire[lo : lo + 20000] = pc_firing(conn, sim, pts[lo : lo + 20000], pcs)
     cell = abs((xs[1] - xs[0]) * (ys[1] - ys[0])) if xs.size > 1 and ys.size > 1 else 0.0
     blobs = np.zeros(pcs.size, np.int64)
     centre = np.full((pcs.size, 2), np.nan)

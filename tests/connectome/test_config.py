@@ -1,0 +1,59 @@
+import pytest
+
+from gridbot.connectome import Connectome, ConnectomeConfig
+from gridbot.errors import ConfigTypeError, ValidationError
+
+
+def test_defaults_are_the_documented_sizes():
+    cfg = ConnectomeConfig()
+    assert cfg.head_direction.n_cells == 360
+    assert cfg.grid.spacings == (0.25, 0.7, 1.0) and cfg.grid.n_side == 10
+    assert cfg.place.n_cells == 500 and cfg.border.n_directions == 36
+
+
+def test_unknown_key_suggests_close_name():
+    with pytest.raises(ValidationError, match=r"unknown key 'spacing'.*did you mean 'spacings'"):
+        ConnectomeConfig.from_dict({"grid": {"spacing": [0.3]}})
+    with pytest.raises(ValidationError, match=r"did you mean 'place'"):
+        ConnectomeConfig.from_dict({"plac": {}})
+
+
+@pytest.mark.parametrize(
+    "data, match",
+    [
+        ({"place": {"n_cells": 0}}, r"PlaceConfig.n_cells: must be >= 1 \(got 0\)"),
+        ({"grid": {"spacings": [0.25, -1.0]}}, r"GridConfig.spacings\[\]: must be > 0"),
+        ({"head_direction": {"n_cells": 7}}, r"n_cells: must be >= 8"),
+        ({"head_direction": {"n_cells": 350}}, r"must divide 360"),
+        ({"sensory": {"band_edges": [0.1, 0.5, 0.3]}}, r"must increase strictly"),
+        ({"dt": 0}, r"ConnectomeConfig.dt: must be > 0"),
+        ({"place": {"pc0_fraction": 1.5}}, r"pc0_fraction: must be <= 1"),
+    ],
+)
+def test_bad_values_name_field_value_and_fix(data, match):
+    with pytest.raises(ValidationError, match=match):
+        ConnectomeConfig.from_dict(data)
+
+
+def test_wrong_type_is_a_type_error():
+    with pytest.raises(ConfigTypeError, match="PlaceConfig.n_cells: must be an integer"):
+        ConnectomeConfig.from_dict({"place": {"n_cells": 2.5}})
+    with pytest.raises(ConfigTypeError, match="expected a mapping"):
+        ConnectomeConfig.from_dict({"grid": 3})
+
+
+def test_pc1_fields_must_not_be_smaller():
+    with pytest.raises(ValidationError, match="pc1_fraction"):
+        Connectome({"place": {"pc0_fraction": 0.7, "pc1_fraction": 0.9}})
+
+
+def test_yaml_round_trip(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text("grid:\n  spacings: [0.3, 0.6, 1.1]\nplace:\n  n_cells: 50\n")
+    cfg = ConnectomeConfig.from_yaml(p)
+    assert cfg.grid.spacings == (0.3, 0.6, 1.1) and cfg.place.n_cells == 50
+    assert ConnectomeConfig.from_dict(cfg.to_dict()) == cfg
+    conn = Connectome(cfg)
+    assert conn.network.populations["pc"].size == 50
+    with pytest.raises(ValidationError, match="no such file"):
+        ConnectomeConfig.from_yaml(tmp_path / "missing.yaml")

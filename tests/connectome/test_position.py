@@ -1,0 +1,70 @@
+"""Test 2: 200 m of exact odometry; the 3 GC layers decode the position within one cell."""
+
+import numpy as np
+
+from gridbot.connectome import decode
+from gridbot.connectome.synthetic import integrate, segments_odometry
+from gridbot.seeding import derive
+
+
+def _random_walk(rng, length: float, box=(0.0, 0.0, 4.0, 3.0)):
+    """Segments (whole-degree turn, run) that stay inside ``box``."""
+    x, y, h = 2.0, 1.5, 90.0
+    segs, total = [], 0.0
+    while total < length:
+        turn = float(rng.integers(-180, 181))
+        nh = np.deg2rad(h + turn)
+        dx, dy = np.cos(nh), np.sin(nh)
+        lim = []
+        for p, d, lo, hi in ((x, dx, box[0], box[2]), (y, dy, box[1], box[3])):
+            if d > 1e-9:
+                lim.append((hi - 0.1 - p) / d)
+            elif d < -1e-9:
+                lim.append((lo + 0.1 - p) / d)
+        run = float(rng.uniform(0.2, 1.0) * min(lim))
+        segs.append((turn, run))
+        x, y, h, total = x + run * dx, y + run * dy, h + turn, total + run
+    return segs
+
+
+def test_200_m_path_integration(brain, drive):
+    conn = brain.conn
+    rng = derive(2, "tests", "position")
+    segs = _random_walk(rng, 200.0)
+    vs, ws = segments_odometry(segs, dt=conn.config.dt, v=0.25, turn_deg_per_tick=0.5)
+    start = (2.0, 1.5, 90.0)
+    truth = integrate(start, vs, ws, dt=conn.config.dt)
+    assert vs.sum() * conn.config.dt >= 200.0
+    brain.reset(heading_deg=start[2], position=start[:2])
+    errs = []
+    for lo in range(0, len(vs), 5000):
+        drive(brain, vs[lo : lo + 5000], ws[lo : lo + 5000])
+        k = min(lo + 5000, len(vs)) - 1
+        errs.append(np.hypot(*(brain.position() - truth[k, :2])))
+    print(f"position error: final {errs[-1] * 100:.3f} cm, max {max(errs) * 100:.3f} cm")
+    assert brain.stats.speed_clipped == 0
+    assert errs[-1] <= conn.gc_width[0]  # one finest GC cell (2.5 cm)
+    assert max(errs) <= conn.gc_width[0]
+    # the GC bumps are still intact discs of the calibrated size
+    for name in conn.gc_layers:
+        assert brain.spikes(name).sum() == len(conn.disc)
+
+
+def test_code_is_unique_over_the_stated_range(conn):
+    R = conn.unique_range()
+    assert R >= 6.5  # the default maze is 6 m x 5 m
+    x = np.arange(-R / 2 + 0.02, R / 2 - 0.02, 0.001)  # the code is periodic in R
+    cells = np.stack([np.floor(x / w + 0.5).astype(int) % conn.n_side for w in conn.gc_width], 1)
+    code = cells @ np.array([1, conn.n_side, conn.n_side**2])
+    order = np.argsort(code, kind="stable")
+    sc, sx = code[order], x[order]
+    starts = np.flatnonzero(np.r_[True, sc[1:] != sc[:-1]])
+    ends = np.r_[starts[1:], sc.size]
+    for a, b in zip(starts, ends, strict=True):  # every code word: one interval, <= 1 cell
+        xs = np.sort(sx[a:b])
+        assert np.all(np.diff(xs) < 0.0015), f"code {sc[a]} occurs in two places"
+        assert xs[-1] - xs[0] <= conn.gc_width[0] + 1e-9
+    # and the decoder inverts it: phases of a position -> the position
+    for p in (-3.3, -1.234, 0.0, 2.5, 3.4):
+        ph = np.array([[p / w, p / w] for w in conn.gc_width]) % conn.n_side
+        assert np.allclose(decode.combine_phases(conn, ph), [p, p], atol=1e-9)
