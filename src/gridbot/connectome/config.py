@@ -172,8 +172,8 @@ class PlaceConfig(_Section):
     """
 
     n_cells: int = 500
-    pc0_fraction: float = 0.9
-    pc1_fraction: float = 0.8
+    pc0_fraction: float = 0.95
+    pc1_fraction: float = 0.85
     threshold: float = 1.0
     _checks = (
         ("n_cells", {"low": 1, "integer": True}),
