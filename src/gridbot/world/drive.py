@@ -32,7 +32,9 @@ class RandomWalk:
         self.rng = derive(seed, "drive", "random_walk")
         self.avoid_distance = avoid_distance
         self.p_ignore = p_ignore
-        self.decay = math.exp(-0.01 / tau)
+        self.decay = math.exp(-0.01 / tau)  # OU yaw rate: correlation time tau (s)
+        # per-tick kick so that the stationary std of omega is 0.35 max_omega
+        self.kick = 0.35 * max_omega * math.sqrt(1.0 - self.decay**2)
         self.omega = 0.0
         self.v = 0.6 * max_v
         self._avoiding = 0  # ticks left in an avoidance turn (+/- sign = direction)
@@ -42,7 +44,7 @@ class RandomWalk:
         rng = self.rng
         # OU yaw rate and occasional new cruising speed
         noise = rng.standard_normal()
-        self.omega = self.decay * self.omega + 0.35 * self.max_omega * 0.141 * noise
+        self.omega = self.decay * self.omega + self.kick * noise
         if rng.random() < 0.002:
             self.v = rng.uniform(0.3, 1.0) * self.max_v
         if self._avoiding:
