@@ -158,3 +158,26 @@ def test_ros_map_without_start_picks_open_space(maze, tmp_path):
     loaded = Maze.from_yaml(tmp_path / "m.yaml")
     clearance = loaded.distance_to_walls(np.array([[loaded.start.x, loaded.start.y]]))[0]
     assert clearance > 0.45
+
+
+def test_world_file_with_outline_robot_and_goal_options(tmp_path):
+    path = tmp_path / "room.yaml"
+    path.write_text(
+        "name: room\n"
+        "robot: {radius: 0.15, max_v: 0.5}\n"
+        "start: {x: 1.0, y: 1.0, heading: 3.14159}\n"
+        "outline: {points: [[0, 0], [2, 0], [2, 2], [0, 2]], thickness: 0.1}\n"
+        "walls:\n  - {from: [1.0, 1.5], to: [1.0, 1.9], name: fin}\n"
+        "goals:\n"
+        "  - {colour: green, wall: fin, side: right, rgba: [0, 1, 0, 1]}\n"
+        "  - {colour: blue, wall: 1, extent: [0.5, 1.0]}\n"
+    )
+    maze = Maze.from_yaml(path)
+    assert maze.name == "room" and maze.robot.radius == 0.15 and maze.robot.max_v == 0.5
+    assert maze.robot.max_omega == 1.5  # default kept
+    assert len(maze.walls) == 5 and maze.walls[0].name == "fin"
+    green, blue = maze.goals
+    assert green.side == -1 and green.rgba == (0.0, 1.0, 0.0, 1.0)
+    assert green.extent == pytest.approx((0.0, 0.4))
+    assert blue.wall == 1 and blue.side == 1  # auto: the face towards the room
+    assert maze.bounds() == pytest.approx((-0.1, -0.1, 2.1, 2.1))
