@@ -47,9 +47,11 @@ def test_recruitment_one_at_a_time_typed_single_blobs():
     assert np.array_equal(t[pcs], types)
     xs, ys = np.arange(0.0, 4.0, 0.01), np.arange(0.0, 3.0, 0.01)
     f = decode.place_fields(conn, brain.sim, xs, ys)
-    print(f"recruited PC0 {rec.n_pc0}, PC1 {rec.n_pc1}; field area PC0 "
-          f"{np.median(f['area'][f['type'] == 0]) * 1e4:.0f} cm², PC1 "
-          f"{np.median(f['area'][f['type'] == 1]) * 1e4:.0f} cm²; blobs max {f['blobs'].max()}")
+    print(
+        f"recruited PC0 {rec.n_pc0}, PC1 {rec.n_pc1}; field area PC0 "
+        f"{np.median(f['area'][f['type'] == 0]) * 1e4:.0f} cm², PC1 "
+        f"{np.median(f['area'][f['type'] == 1]) * 1e4:.0f} cm²; blobs max {f['blobs'].max()}"
+    )
     assert np.all(f["blobs"] <= 1), f"fields with several blobs: {np.sum(f['blobs'] > 1)}"
     # a field narrower than the 1 cm analysis grid shows no blob at all; few do
     assert np.mean(f["blobs"] == 1) >= 0.9

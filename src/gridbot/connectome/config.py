@@ -152,7 +152,7 @@ class BorderConfig(_Section):
     n_directions: int = 36
     A: float = 0.25
     wmax: float = 1.0
-    tau_pre: float = 0.02
+    tau_pre: float = 0.0
     threshold: float = 0.5
     _checks = (
         ("n_directions", {"low": 4, "integer": True}),
@@ -205,7 +205,7 @@ class StepConfig(_Section):
 
     n_directions: int = 8
     tau_m: float = 0.02
-    drive_gain: float = 1.0
+    drive_gain: float = 2.0
     w_self: float = 1.0
     w_inhibit: float = 2.0
     block_deg: float = 30.0
