@@ -111,10 +111,13 @@ def free_space_mask(maze, resolution: float = 0.05, clearance: float = 0.0) -> F
 
 @functools.lru_cache(maxsize=32)
 def _reachable(maze) -> FreeSpace:
-    """Reachable cells, dilated by one cell so points near a wall face still count."""
+    """Reachable cells, dilated by one cell so points near a wall face still count.
+
+    Cells are a third of the thinnest wall (so the dilation cannot cross a wall), at most
+    2 cm and at least 5 mm (walls thinner than 1.5 cm may then leak)."""
     from scipy import ndimage
 
-    res = min(0.02, float(maze.wall_thickness().min()) / 3.0)
+    res = max(0.005, min(0.02, float(maze.wall_thickness().min()) / 3.0))
     grid = free_space_mask(maze, res, 0.0)
     mask = ndimage.binary_dilation(grid.mask, iterations=1)
     return FreeSpace(mask, grid.xs, grid.ys, res)
