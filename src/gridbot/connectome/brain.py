@@ -191,6 +191,11 @@ class Brain:
                           copy.deepcopy(self.encoder.stats), copy.deepcopy(self.recruitment),
                           self._token_prev, self.centre)  # fmt: skip
 
+    def save(self, path) -> object:
+        """Write the simulator state (weights, synapses, voltages) to ``path`` (.npz);
+        ``gridbot census --state`` reads it. Returns the path written."""
+        return self.sim.save(path)
+
     def set_state(self, state: BrainState) -> None:
         self.sim.set_state(state.sim)
         self.motor_trace[:] = state.motor_trace
