@@ -69,3 +69,16 @@ def test_state_round_trip_continues_identically():
     b = [brain.step(*o) for o in obs[1900:]]
     assert a == b and np.array_equal(pa, brain.position())
     assert census.synapse_counts(brain.conn, brain.sim)["total_plastic"] > 0
+
+
+def test_wiring_diagram_draws_every_population():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from gridbot.connectome.plot import edges, wiring_diagram
+
+    conn = Connectome()
+    ax = wiring_diagram(conn)
+    labels = {t.get_text().split("\n")[0] for t in ax.texts}
+    assert labels == set(conn.network.populations)
+    assert {(a, b) for a, b, _, _ in edges(conn.network)} >= {("hdc", "abc"), ("gc0", "pc")}
