@@ -3,7 +3,10 @@
 All mutable state lives in three flat buffers (see ``docs/engine.md``):
 
 - ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c``
-- ``ibuf`` (int64): ``refr (N) | scratch (max population size)``
+- ``ibuf`` (int64): ``refr (N) | scratch (max population size) | nz count per channel (C) |
+  nz list (X)``; the last two are derived from ``x`` (the ascending indices of its non-zero
+  entries per channel, for event-driven propagation) and rebuilt by
+  :meth:`Built.refresh_derived` after ``x`` is set from outside.
 - ``bbuf`` (bool): ``spiked (N) | hist (R*N) | exists (E) | allowed (E)``
 
 and the constant metadata in two tables ``imeta`` (int64) and ``fmeta`` (float64) whose
@@ -26,14 +29,15 @@ H_N, H_R, H_NPOP, H_NDEL, H_NPL = 0, 1, 2, 3, 4
 H_X, H_W, H_EXT, H_NOISE, H_I, H_C = 5, 6, 7, 8, 9, 10
 H_SPK, H_HIST, H_EXISTS, H_ALLOWED = 11, 12, 13, 14
 H_POP, H_CH, H_DEL, H_IN, H_PROJ, H_MULT, H_PL, H_ZCH, H_STL = 15, 16, 17, 18, 19, 20, 21, 22, 23
-H_FPOP, H_FCH, H_FPL, H_ISCR = 24, 25, 26, 27
-HEADER = 28
+H_FPOP, H_FCH, H_FPL, H_ISCR, H_NZC, H_NZL, H_HANY = 24, 25, 26, 27, 28, 29, 30
+HEADER = 31
 # per-row widths of the int tables
 POP_W = 12  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1
-CH_W = 4  # pre neuron offset, size, delay, x offset (absolute in fbuf)
+CH_W = 5  # pre neuron offset, size, delay, x offset (absolute in fbuf), pre population index
 IN_W = 3  # kind (0 projection, 1 multiply), sign (+1 / -1), id
 PROJ_W = 5  # channel, w offset (abs), n_pre, n_post, post offset
-MULT_W = 9  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw (fmeta)
+MULT_W = 11  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
+#             (fmeta), b monotone (b_index non-decreasing), bptr off (imeta, n_b + 1 entries)
 PL_W = 8  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
 #          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per post)
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
@@ -104,6 +108,17 @@ class Built:
         if name in views:
             return views[name]
         raise AttributeError(name)
+
+    def refresh_derived(self) -> None:
+        """Rebuild what is derived from ``x`` and ``hist`` (after they were written)."""
+        x, cnt, lst = self.views["x"], self.views["nz_count"], self.views["nz_list"]
+        for c, ch in enumerate(self.channels):
+            nz = np.flatnonzero(x[ch.start : ch.start + ch.size])
+            cnt[c] = nz.size
+            lst[ch.start : ch.start + nz.size] = nz
+        hist, hany = self.views["hist"], self.views["hist_any"]
+        for p, name in enumerate(self.order):
+            hany[:, p] = hist[:, self.pop_slices[name]].any(axis=1)
 
     def weight_block(self, name: str) -> np.ndarray:
         """The live ``(pre, post)`` weight block of projection ``name`` (a view)."""
@@ -275,9 +290,12 @@ def build(network: Network) -> Built:
     fbuf = np.zeros(fl.n)
     if w_init:
         fbuf[o_w : o_w + WN] = np.concatenate(w_init)
-    ibuf = np.zeros(N + max_post, np.int64)
+    n_ch = len(channels)
+    o_nzc, o_nzl = N + max_post, N + max_post + n_ch
+    ibuf = np.zeros(N + max_post + n_ch + X, np.int64)
     bl = _Alloc()
     o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
+    o_hany = bl.take(R * len(order))  # derived: did population p spike in history row r
     bbuf = np.zeros(bl.n, np.bool_)
     for name in plastic:
         p = proj_info[name]
@@ -325,7 +343,9 @@ def build(network: Network) -> Built:
                          len(zch_rows), s0, len(stl_rows)))  # fmt: skip
         fpop_rows.append((dt / pop.tau_m, pop.r, pop.threshold, pop.bias))
     head[H_POP] = iput(pop_rows)
-    head[H_CH] = iput([(pop_off[c.pre], c.size, c.delay, o_x + c.start) for c in channels])
+    head[H_CH] = iput(
+        [(pop_off[c.pre], c.size, c.delay, o_x + c.start, order.index(c.pre)) for c in channels]
+    )
     head[H_DEL] = iput([i for i, c in enumerate(channels) if c.delay > 0])
     head[H_IN] = iput(in_rows)
     head[H_PROJ] = iput(
@@ -337,9 +357,12 @@ def build(network: Network) -> Built:
         xa0 = o_x + channels[info.channel_a].start
         ag = np.where(m.a_index >= 0, xa0 + m.a_index, o_x + X)  # -1 -> the zero slot
         bg = o_x + channels[info.channel_b].start + m.b_index
+        monotone = bool(np.all(np.diff(m.b_index) >= 0))
+        # bptr[k] .. bptr[k+1]: the trees whose B synapse is b neuron k (when monotone)
+        bptr = np.searchsorted(m.b_index, np.arange(pops[m.b_pre].size + 1)) if monotone else [0]
         mult_rows.append((info.channel_a, info.channel_b, m.n_trees, pops[m.post].size,
                           pop_off[m.post], iput(ag), iput(bg), fput(m.a_weight),
-                          fput(m.b_weight)))  # fmt: skip
+                          fput(m.b_weight), monotone, iput(bptr)))  # fmt: skip
     head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:
@@ -366,6 +389,7 @@ def build(network: Network) -> Built:
     )
     head[[H_X, H_W, H_EXT, H_NOISE, H_I, H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
     head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, N
+    head[[H_NZC, H_NZL, H_HANY]] = o_nzc, o_nzl, o_hany
     imeta = np.concatenate([head, *itabs]) if itabs else head
     fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
 
@@ -377,8 +401,11 @@ def build(network: Network) -> Built:
         "noise": fbuf[o_noise : o_noise + N],
         "I": fbuf[o_i : o_i + N],
         "refr": ibuf[:N],
+        "nz_count": ibuf[o_nzc : o_nzc + n_ch],
+        "nz_list": ibuf[o_nzl : o_nzl + X],
         "spiked": bbuf[o_spk : o_spk + N],
         "hist": bbuf[o_hist : o_hist + R * N].reshape(R, N),
+        "hist_any": bbuf[o_hany : o_hany + R * len(order)].reshape(R, len(order)),
         "exists": bbuf[o_ex : o_ex + E],
         "allowed": bbuf[o_al : o_al + E],
     }

@@ -23,6 +23,7 @@ from gridbot.engine.build import (
     H_FCH,
     H_FPL,
     H_FPOP,
+    H_HANY,
     H_HIST,
     H_I,
     H_IN,
@@ -33,12 +34,15 @@ from gridbot.engine.build import (
     H_NOISE,
     H_NPL,
     H_NPOP,
+    H_NZC,
+    H_NZL,
     H_PL,
     H_POP,
     H_PROJ,
     H_R,
     H_SPK,
     H_STL,
+    H_X,
     H_ZCH,
     IN_W,
     MULT_W,
@@ -53,31 +57,55 @@ from gridbot.engine.build import (
 
 
 @njit(cache=True, nogil=True)
-def _trace_update(x, s, decay, floor):  # pragma: no cover - compiled
-    """x = x*decay + s, flushing x < floor to 0."""
+def _trace_update(x, s, decay, floor, lst, cnt, any_s):  # pragma: no cover - compiled
+    """x = x*decay + s, flushing x < floor to 0; lst <- ascending indices of x != 0.
+
+    ``cnt`` is the current count of non-zero entries and ``any_s`` whether s has a spike;
+    returns the new count. Shortcuts are exact: with no spike an all-zero trace stays
+    zero, and with decay 0 the trace is s itself."""
+    if not any_s:
+        if cnt == 0:
+            return 0
+        if decay == 0.0:  # x*0 + 0 == 0 for the non-zero entries; the rest are 0 already
+            for u in range(cnt):
+                x[lst[u]] = 0.0
+            return 0
+    cnt = 0
     if decay == 0.0 and floor <= 1.0:  # x*0 + s == s exactly (x is finite and >= 0)
         for j in range(x.size):
-            x[j] = 1.0 if s[j] else 0.0
-        return
+            if s[j]:
+                x[j] = 1.0
+                lst[cnt] = j
+                cnt += 1
+            else:
+                x[j] = 0.0
+        return cnt
     for j in range(x.size):
         xv = x[j] * decay + (1.0 if s[j] else 0.0)
-        x[j] = 0.0 if xv < floor else xv
+        if xv < floor:
+            xv = 0.0
+        x[j] = xv
+        if xv != 0.0:
+            lst[cnt] = j
+            cnt += 1
+    return cnt
 
 
 @njit(cache=True, nogil=True)
-def _project(c, x, w, npost):  # pragma: no cover - compiled
-    """c = sum over j with x_j != 0, ascending, of x_j * W[j, :]; False if no x_j != 0."""
-    any_nz = False
-    for j in range(x.size):
+def _project(c, x, w, npost, lst, cnt):  # pragma: no cover - compiled
+    """c = sum over j with x_j != 0 (lst[:cnt], ascending) of x_j * W[j, :].
+
+    Skipping the x_j == 0 rows is exact: c starts at +0.0 and only gains terms >= 0."""
+    if cnt == 0:
+        return False
+    c[:] = 0.0
+    for u in range(cnt):
+        j = lst[u]
         xj = x[j]
-        if xj != 0.0:
-            if not any_nz:
-                any_nz = True
-                c[:] = 0.0
-            row = w[j * npost : (j + 1) * npost]
-            for i in range(npost):
-                c[i] += xj * row[i]
-    return any_nz
+        row = w[j * npost : (j + 1) * npost]
+        for i in range(npost):
+            c[i] += xj * row[i]
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -98,11 +126,43 @@ def _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, npost):  # pragma: no cover - 
 
 
 @njit(cache=True, nogil=True)
+def _multiply_events(
+    fb, ib, im, fm, o_c, ag, aw, bg, bw, npost, bptr, blst, bcnt
+):  # pragma: no cover
+    """As :func:`_multiply`, visiting only the trees of active B neurons (b_index sorted, so
+    the trees are still visited in ascending order)."""
+    any_nz = False
+    for u in range(bcnt):
+        k = ib[blst + u]
+        for j in range(im[bptr + k], im[bptr + k + 1]):
+            bval = fm[bw + j] * fb[im[bg + j]]
+            if bval != 0.0:
+                if not any_nz:
+                    any_nz = True
+                    for i in range(npost):
+                        fb[o_c + i] = 0.0
+                base = j * npost
+                for i in range(npost):
+                    fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+    return any_nz
+
+
+@njit(cache=True, nogil=True)
 def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory):  # pragma: no cover
     """Euler LIF step, refractoriness, spike and reset; True if any neuron spiked."""
     any_spike = False
+    if refractory == 0:  # branch-free form of the loop below (vectorises)
+        for n in range(v.size):
+            vv = v[n]
+            vv = vv + k * (r * cur[n] - vv) if leak else vv + k * (r * cur[n])
+            s = vv >= thr
+            reset = vv - thr if subtract else 0.0
+            v[n] = reset if s else vv
+            spk[n] = s
+            any_spike |= s
+        return any_spike
     for n in range(v.size):
-        if refractory > 0 and refr[n] > 0:
+        if refr[n] > 0:
             v[n] = 0.0
             refr[n] -= 1
             spk[n] = False
@@ -113,15 +173,14 @@ def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory):  # pragma: n
         if s:
             any_spike = True
             vv = vv - thr if subtract else 0.0
-            if refractory > 0:
-                refr[n] = refractory
+            refr[n] = refractory
         v[n] = vv
         spk[n] = s
     return any_spike
 
 
 @njit(cache=True, nogil=True)
-def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, spoff, goff, gsize, scr, A, wmax, npre,
+def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, lst, cnt, spoff, goff, gsize, scr, A, wmax,
           npost):  # pragma: no cover - compiled  # fmt: skip
     """On post spikes (gated), w += A*(wmax - w)*x_pre for allowed pairs with x_pre > 0."""
     if gsize == 1 and not bb[goff]:
@@ -133,16 +192,16 @@ def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, spoff, goff, gsize, scr, A, wmax
             n_post += 1
     if n_post == 0:
         return
-    for j in range(npre):
+    for v in range(cnt):  # the pre neurons with x_pre != 0 (x >= 0, so > 0), ascending
+        j = ib[lst + v]
         xj = fb[xoff + j]
-        if xj > 0.0:
-            base = j * npost
-            for u in range(n_post):
-                e = base + ib[scr + u]
-                if bb[aloff + e]:
-                    wv = fb[woff + e]
-                    fb[woff + e] = wv + A * (wmax - wv) * xj
-                    bb[exoff + e] = True
+        base = j * npost
+        for u in range(n_post):
+            e = base + ib[scr + u]
+            if bb[aloff + e]:
+                wv = fb[woff + e]
+                fb[woff + e] = wv + A * (wmax - wv) * xj
+                bb[exoff + e] = True
 
 
 @njit(cache=True, nogil=True)
@@ -153,13 +212,24 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
     o_hist, o_spk, o_i, o_c = im[H_HIST], im[H_SPK], im[H_I], im[H_C]
     o_ext, o_noise = im[H_EXT], im[H_NOISE]
     o_ex, o_al, o_iscr = im[H_EXISTS], im[H_ALLOWED], im[H_ISCR]
+    o_x, o_nzc, o_nzl, o_hany, P = im[H_X], im[H_NZC], im[H_NZL], im[H_HANY], im[H_NPOP]
     # (1) delayed channels
     for kk in range(im[H_NDEL]):
         c = im[im[H_DEL] + kk]
         row = im[H_CH] + c * CH_W
-        pre_off, size, delay, xoff = im[row], im[row + 1], im[row + 2], im[row + 3]
-        src = o_hist + ((tick - delay) % R) * N + pre_off
-        _trace_update(fb[xoff : xoff + size], bb[src : src + size], fm[im[H_FCH] + c], floor)
+        pre_off, size, delay, xoff, pre = (
+            im[row],
+            im[row + 1],
+            im[row + 2],
+            im[row + 3],
+            im[row + 4],
+        )
+        hrow = (tick - delay) % R
+        src = o_hist + hrow * N + pre_off
+        lo = o_nzl + xoff - o_x
+        ib[o_nzc + c] = _trace_update(fb[xoff : xoff + size], bb[src : src + size],
+                                      fm[im[H_FCH] + c], floor, ib[lo : lo + size],
+                                      ib[o_nzc + c], bb[o_hany + hrow * P + pre])  # fmt: skip
     # (2) populations in topological order
     for p in range(im[H_NPOP]):
         row = im[H_POP] + p * POP_W
@@ -168,14 +238,17 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         frow = im[H_FPOP] + p * FPOP_W
         k, r, thr, bias = fm[frow], fm[frow + 1], fm[frow + 2], fm[frow + 3]
         ci = o_i + off
-        for i in range(size):
-            cv = 0.0
-            cv += fb[o_ext + off + i]
-            if bias != 0.0:
-                cv += bias
-            if has_noise:
-                cv += fb[o_noise + off + i]
-            fb[ci + i] = cv
+        cur = fb[ci : ci + size]
+        ext = fb[o_ext + off : o_ext + off + size]
+        for i in range(size):  # I = 0 + ext (+ bias) (+ noise), the numpy order
+            cur[i] = 0.0 + ext[i]
+        if bias != 0.0:
+            for i in range(size):
+                cur[i] += bias
+        if has_noise:
+            noise = fb[o_noise + off : o_noise + off + size]
+            for i in range(size):
+                cur[i] += noise[i]
         for q in range(im[row + 6], im[row + 7]):
             irow = im[H_IN] + q * IN_W
             kind, sign, idx = im[irow], im[irow + 1], im[irow + 2]
@@ -183,13 +256,22 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 prow = im[H_PROJ] + idx * PROJ_W
                 ch, woff, npre = im[prow], im[prow + 1], im[prow + 2]
                 xoff = im[im[H_CH] + ch * CH_W + 3]
+                lo = o_nzl + xoff - o_x
                 any_nz = _project(fb[o_c : o_c + size], fb[xoff : xoff + npre],
-                                  fb[woff : woff + npre * size], size)  # fmt: skip
+                                  fb[woff : woff + npre * size], size, ib[lo : lo + npre],
+                                  ib[o_nzc + ch])  # fmt: skip
             else:
                 mrow = im[H_MULT] + idx * MULT_W
-                m = im[mrow + 2]
+                cb, m = im[mrow + 1], im[mrow + 2]
                 ag, bg, aw, bw = im[mrow + 5], im[mrow + 6], im[mrow + 7], im[mrow + 8]
-                any_nz = _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, size)
+                if ib[o_nzc + cb] == 0:
+                    any_nz = False
+                elif im[mrow + 9]:
+                    blst = o_nzl + im[im[H_CH] + cb * CH_W + 3] - o_x
+                    any_nz = _multiply_events(fb, ib, im, fm, o_c, ag, aw, bg, bw, size,
+                                              im[mrow + 10], blst, ib[o_nzc + cb])  # fmt: skip
+                else:
+                    any_nz = _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, size)
             if any_nz:
                 if sign > 0:
                     for i in range(size):
@@ -200,11 +282,15 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         spk = bb[o_spk + off : o_spk + off + size]
         any_spike = _lif(fb[off : off + size], ib[off : off + size], fb[ci : ci + size], spk,
                          k, r, thr, subtract, leak, refractory)  # fmt: skip
+        bb[o_hany + (tick % R) * P + p] = any_spike
         # zero-delay channels of this population
         for z in range(im[row + 8], im[row + 9]):
             ch = im[im[H_ZCH] + z]
             xoff = im[im[H_CH] + ch * CH_W + 3]
-            _trace_update(fb[xoff : xoff + size], spk, fm[im[H_FCH] + ch], floor)
+            lo = o_nzl + xoff - o_x
+            ib[o_nzc + ch] = _trace_update(fb[xoff : xoff + size], spk, fm[im[H_FCH] + ch],
+                                           floor, ib[lo : lo + size], ib[o_nzc + ch],
+                                           any_spike)  # fmt: skip
         # STDP of plastic projections into this population
         if any_spike:
             for z in range(im[row + 10], im[row + 11]):
@@ -214,8 +300,9 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 goff, gsize = im[lrow + 6], im[lrow + 7]
                 A, wmax = fm[im[H_FPL] + q * FPL_W], fm[im[H_FPL] + q * FPL_W + 1]
                 xoff = im[im[H_CH] + sch * CH_W + 3]
-                _stdp(fb, ib, bb, woff, o_ex + moff, o_al + moff, xoff, o_spk + off,
-                      o_spk + goff, gsize, o_iscr, A, wmax, npre, size)  # fmt: skip
+                _stdp(fb, ib, bb, woff, o_ex + moff, o_al + moff, xoff, o_nzl + xoff - o_x,
+                      ib[o_nzc + sch], o_spk + off, o_spk + goff, gsize, o_iscr, A, wmax,
+                      size)  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
         f = fm[im[H_FPL] + q * FPL_W + 2]
@@ -226,8 +313,7 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 fb[woff + e] *= f
     # (4) this tick's spikes into the history
     hrow = o_hist + (tick % R) * N
-    for n in range(N):
-        bb[hrow + n] = bb[o_spk + n]
+    bb[hrow : hrow + N] = bb[o_spk : o_spk + N]
 
 
 class NumbaBackend:

@@ -93,7 +93,7 @@ class NumpyBackend:
         self.floor = float(fm[B.F_FLOOR])
         chans = []
         for c in range(len(built.channels)):
-            pre_off, size, delay, xoff = im[im[B.H_CH] + c * B.CH_W : im[B.H_CH] + (c + 1) * B.CH_W]
+            pre_off, size, delay, xoff, _ = im[im[B.H_CH] + c * B.CH_W :][: B.CH_W]
             chans.append(
                 _Chan(
                     fb[xoff : xoff + size],
@@ -109,7 +109,7 @@ class NumpyBackend:
             projs.append((chans[ch].x, fb[woff : woff + npre * npost].reshape(npre, npost)))
         mults = []
         for q in range(len(built.multiplies)):
-            _, _, m, npost, _, ag, bg, aw, bw = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
+            _, _, m, npost, _, ag, bg, aw, bw, _, _ = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
             sz = m * npost
             mults.append((im[bg : bg + m], fm[bw : bw + m], im[ag : ag + sz].reshape(m, npost),
                           fm[aw : aw + sz].reshape(m, npost)))  # fmt: skip

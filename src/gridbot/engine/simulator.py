@@ -273,6 +273,7 @@ class Simulator:
                     f"{live.shape}; the state comes from a different network"
                 )
             live[...] = new
+        b.refresh_derived()
         self.tick = int(state.tick)
         self.rng.bit_generator.state = _copy_state_dict(state.rng_state)
 
