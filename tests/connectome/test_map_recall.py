@@ -23,6 +23,9 @@ def test_blind_recall_reproduces_bc_map():
     poses = integrate(start, vs, ws, dt=conn.config.dt)
     brain.reset(heading_deg=start[2], position=start[:2])
     angles = brain.encoder.ray_angles_deg
+    # firing maps are compared per (place, direction) at the place code's own resolution:
+    # the finest GC cell, on the GC lattice (positions in one cell share one code word)
+    width = conn.gc_width[0]
     zero = np.zeros(brain.n_sdc)
     maps = []
     for vision in (True, True, False):
@@ -33,7 +36,7 @@ def test_blind_recall_reproduces_bc_map():
             else:
                 scan, colour = np.full(64, np.nan), NONE
             brain.step(scan, colour, (vs[k], ws[k]), zero, 0.0)
-            cell = tuple(np.floor(poses[k, :2] / 0.05).astype(int))
+            cell = tuple(np.floor(poses[k, :2] / width + 0.5).astype(int))
             ref = brain.spikes("bcv") if vision else brain.spikes("bc")
             seen |= {(cell, int(d)) for d in np.flatnonzero(ref)}
         maps.append(seen)

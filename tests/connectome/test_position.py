@@ -68,3 +68,15 @@ def test_code_is_unique_over_the_stated_range(conn):
     for p in (-3.3, -1.234, 0.0, 2.5, 3.4):
         ph = np.array([[p / w, p / w] for w in conn.gc_width]) % conn.n_side
         assert np.allclose(decode.combine_phases(conn, ph), [p, p], atol=1e-9)
+
+
+def test_calibration_on_cell_boundaries_is_stable(brain, drive):
+    # y = 0.25 is a cell boundary of the 0.1 m-wide cells, 0.5 deg one of the HDC cells
+    brain.reset(heading_deg=0.5, position=(0.0125, 0.25))
+    n = 0
+    for _ in range(200):
+        drive(brain, [0.0], [0.0])
+        n += brain.spikes("gc_vx").sum() + brain.spikes("gc_vy").sum() + brain.spikes("rot").sum()
+    assert n == 0, "a counter pair fires while the robot stands still"
+    assert np.hypot(*(brain.position() - [0.0125, 0.25])) < 1e-9
+    assert abs(brain.heading_deg() - 0.5) < 1e-6

@@ -21,6 +21,7 @@ from gridbot.connectome.encode import Encoder, EncoderStats
 from gridbot.connectome.grid import cell_index
 from gridbot.connectome.head_direction import CCW, CW
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
+from gridbot.connectome.units import HYSTERESIS
 from gridbot.engine import Simulator
 from gridbot.errors import SimulationError, ValidationError
 
@@ -95,10 +96,10 @@ class Brain:
         self.centre = (x, y)
         deg = conn.deg_per_hdc
         h = float(heading_deg) / deg
-        c = round(h)
+        c = math.floor(h + 0.5)  # r in [-0.5, 0.5): no counter at threshold
         r = h - c
         v = sim.voltage("rot")
-        v[CCW], v[CW] = (0.5 + r) * deg, (0.5 - r) * deg
+        v[CCW], v[CW] = (0.5 + r) * deg, (0.5 - r - HYSTERESIS) * deg
         n = conn.n_side
         inputs = {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
         inputs["hdc"][c % conn.hdc_deg.size] = 1.0
@@ -108,8 +109,8 @@ class Brain:
             phase = np.array([x, y]) / conn.gc_width[k]
             cell = np.floor(phase + 0.5).astype(np.int64)
             res = phase - cell
-            vx[2 * k], vx[2 * k + 1] = 0.5 + res[0], 0.5 - res[0]
-            vy[2 * k], vy[2 * k + 1] = 0.5 + res[1], 0.5 - res[1]
+            vx[2 * k], vx[2 * k + 1] = 0.5 + res[0], 0.5 - res[0] - HYSTERESIS
+            vy[2 * k], vy[2 * k + 1] = 0.5 + res[1], 0.5 - res[1] - HYSTERESIS
             pat = np.zeros(n * n)
             pat[cell_index(cell[0] + conn.disc[:, 0], cell[1] + conn.disc[:, 1], n)] = 1.0
             inputs[name] = pat

@@ -21,6 +21,12 @@ def counter(name: str, size: int, dt: float, *, threshold: float = 1.0,
                       input_port=input_port)  # fmt: skip
 
 
+#: A signed counter pair holds ``1 - HYSTERESIS`` thresholds in total, not exactly 1: with
+#: exactly 1, a phase on a cell boundary (one cell at 0, its partner at threshold) makes
+#: the pair fire back and forth forever; the tiny dead band removes that fixed point.
+HYSTERESIS = 1e-6
+
+
 def identity(n: int, weight: float = 1.0) -> np.ndarray:
     return np.eye(n) * weight
 
