@@ -142,3 +142,18 @@ def test_noise_is_seeded_and_input_is_one_tick():
         a.data["n.spikes"].indices, c.data["n.spikes"].indices
     )
     assert np.all(a.built.ext == 0)
+
+
+def test_set_previous_spikes_starts_a_bump(backend):
+    net = Network()
+    net.add(Population("ring", 10))
+    net.add(Projection("hold", "ring", "ring", weights=np.eye(10), delay=1))
+    net.add(Probe("ring"))
+    sim = Simulator(net, backend=backend)
+    sim.set_previous_spikes("ring", [3, 4])
+    sim.run(5)
+    rec = sim.data["ring.spikes"]
+    assert rec.ticks.tolist() == [0, 0, 1, 1, 2, 2, 3, 3, 4, 4]
+    assert set(rec.indices.tolist()) == {3, 4}
+    with pytest.raises(ValidationError, match="out of range"):
+        sim.set_previous_spikes("ring", [10])

@@ -157,15 +157,11 @@ class BenchDriver:
 
 
 def seed_bumps(sim) -> None:
-    """Start one HDC bump (5 cells) and one disc bump (5 cells) per GC torus by writing
-    them into the spike history as "last tick's spikes" (the hold projections read it)."""
-    b = sim.built
-    row = (sim.tick - 1) % b.history_rows
-    hd = b.pop_slices["hdc"]
-    b.hist[row, hd.start + np.array([358, 359, 0, 1, 2])] = True
+    """Start one HDC bump (5 cells) and one disc bump (5 cells) per GC torus, as if they
+    had spiked on the previous tick (the delay-1 hold projections carry them on)."""
+    sim.set_previous_spikes("hdc", [358, 359, 0, 1, 2])
     for layer in range(N_GC_LAYERS):
-        sl = b.pop_slices[f"gc{layer}"]
         c = 4 + layer
         disc = [c * GC_SIDE + c, c * GC_SIDE + c + 1, c * GC_SIDE + c - 1,
                 (c + 1) * GC_SIDE + c, (c - 1) * GC_SIDE + c]  # fmt: skip
-        b.hist[row, sl.start + np.array(disc)] = True
+        sim.set_previous_spikes(f"gc{layer}", disc)

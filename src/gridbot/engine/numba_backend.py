@@ -7,7 +7,6 @@ contracts to FMA), which makes both backends bit-identical.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from gridbot.engine.build import (
@@ -326,7 +325,10 @@ class NumbaBackend:
         self._args = (built.fbuf, built.ibuf, built.bbuf, built.imeta, built.fmeta)
 
     def step(self, tick: int) -> None:
-        tick_kernel(*self._args, np.int64(tick))
+        tick_kernel(*self._args, tick)
+
+    def refresh(self) -> None:
+        """Nothing to do: the kernel's derived arrays live in the Built (refresh_derived)."""
 
 
 def compile_kernel() -> None:

@@ -30,6 +30,7 @@ def colsum(m: np.ndarray) -> np.ndarray:
 
 @dataclass
 class _Chan:
+    id: int
     x: np.ndarray  # view of its trace
     decay: float
     delay: int
@@ -39,6 +40,7 @@ class _Chan:
 @dataclass
 class _Proj:
     sign: int
+    ch: int
     x: np.ndarray
     w: np.ndarray  # (pre, post) view
 
@@ -46,6 +48,7 @@ class _Proj:
 @dataclass
 class _Mult:
     sign: int
+    ch_b: int
     xb_idx: np.ndarray  # (m,) indices into fbuf
     bw: np.ndarray  # (m,)
     xa_idx: np.ndarray  # (m, n) indices into fbuf (-1 mapped to a zero slot)
@@ -54,6 +57,7 @@ class _Mult:
 
 @dataclass
 class _Plastic:
+    ch: int
     x: np.ndarray  # STDP pre trace
     w: np.ndarray  # (pre, post) view
     exists: np.ndarray
@@ -75,6 +79,7 @@ class _Pop:
     leak: bool
     refractory: int
     noise: bool
+    port: bool
     incoming: list
     channels: list[_Chan]
     plastic: list[_Plastic]
@@ -96,6 +101,7 @@ class NumpyBackend:
             pre_off, size, delay, xoff, _ = im[im[B.H_CH] + c * B.CH_W :][: B.CH_W]
             chans.append(
                 _Chan(
+                    c,
                     fb[xoff : xoff + size],
                     float(fm[im[B.H_FCH] + c]),
                     int(delay),
@@ -106,13 +112,14 @@ class NumpyBackend:
         projs = []
         for q in range(len(built.projections)):
             ch, woff, npre, npost, _ = im[im[B.H_PROJ] + q * B.PROJ_W :][: B.PROJ_W]
-            projs.append((chans[ch].x, fb[woff : woff + npre * npost].reshape(npre, npost)))
+            w = fb[woff : woff + npre * npost].reshape(npre, npost)
+            projs.append((int(ch), chans[ch].x, w))
         mults = []
         for q in range(len(built.multiplies)):
-            _, _, m, npost, _, ag, bg, aw, bw, _, _ = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
+            _, cb, m, npost, _, ag, bg, aw, bw, _, _ = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
             sz = m * npost
-            mults.append((im[bg : bg + m], fm[bw : bw + m], im[ag : ag + sz].reshape(m, npost),
-                          fm[aw : aw + sz].reshape(m, npost)))  # fmt: skip
+            a_idx, a_w = im[ag : ag + sz].reshape(m, npost), fm[aw : aw + sz].reshape(m, npost)
+            mults.append((int(cb), im[bg : bg + m], fm[bw : bw + m], a_idx, a_w))
         plast = []
         ex, al = built.exists, built.allowed
         for q in range(int(im[B.H_NPL])):
@@ -122,6 +129,7 @@ class NumpyBackend:
             sz = npre * npost
             plast.append(
                 _Plastic(
+                    sch,
                     chans[sch].x,
                     fb[woff : woff + sz].reshape(npre, npost),
                     ex[moff : moff + sz].reshape(npre, npost),
@@ -158,42 +166,77 @@ class NumpyBackend:
                     bool(leak),
                     refr,
                     bool(noise),
+                    bool(built.network.populations[built.order[p]].input_port),
                     inc,
                     zch,
                     stl,
                 )  # fmt: skip
             )
         self.R = built.history_rows
+        self.chans = chans
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Rebuild the per-channel non-zero index cache from the traces (after set_state)."""
+        self.nz = [np.flatnonzero(c.x) for c in self.chans]
+
+    def _update(self, c: _Chan, idx: np.ndarray) -> None:
+        """x = x*decay + s for the spikes ``idx`` (ascending), flush, refresh the cache.
+
+        Exactly the numba arithmetic: ``x*decay + 0.0 == x*decay`` as x >= 0, and with
+        decay 0 the trace is the spikes themselves."""
+        old = self.nz[c.id]
+        x = c.x
+        if c.decay == 0.0 and self.floor <= 1.0:
+            if old.size:
+                x[old] = 0.0
+            if idx.size:
+                x[idx] = 1.0
+            self.nz[c.id] = idx
+            return
+        if old.size == 0 and idx.size == 0:
+            return
+        x *= c.decay
+        if idx.size:
+            x[idx] += 1.0
+        if self.floor > 0.0:
+            x[x < self.floor] = 0.0
+        self.nz[c.id] = np.flatnonzero(x)
 
     # ------------------------------------------------------------------------------------
     def step(self, tick: int) -> None:
         b = self.built
         fb, v, refr, spiked, hist = b.fbuf, b.v, b.refr, b.spiked, b.hist
         ext, noise, cur = b.ext, b.noise, b.I
-        floor = self.floor
+        nzc = self.nz
         # (1) delayed channels from the history at tick - delay
         for c in self.delayed:
-            x = c.x
-            x *= c.decay
-            x += hist[(tick - c.delay) % self.R, c.pre]
-            x[x < floor] = 0.0
+            self._update(c, np.flatnonzero(hist[(tick - c.delay) % self.R, c.pre]))
         # (2) populations in topological order
         for p in self.pops:
             sl = p.sl
             current = cur[sl]
-            current[:] = 0.0
-            current += ext[sl]
+            if p.port:
+                np.add(ext[sl], 0.0, out=current)  # 0 + ext, as the numba kernel
+            else:
+                current.fill(0.0)
             if p.bias != 0.0:
                 current += p.bias
             if p.noise:
                 current += noise[sl]
             for q in p.incoming:
                 if isinstance(q, _Proj):
-                    nz = np.flatnonzero(q.x)
+                    nz = nzc[q.ch]
                     if nz.size == 0:
                         continue
-                    c = colsum(q.x[nz, None] * q.w[nz])
+                    if nz.size == 1:  # a one-row column sum is the row itself
+                        j = nz[0]
+                        c = q.x[j] * q.w[j]
+                    else:
+                        c = colsum(q.x[nz, None] * q.w[nz])
                 else:
+                    if nzc[q.ch_b].size == 0:
+                        continue
                     bval = q.bw * fb[q.xb_idx]
                     nz = np.flatnonzero(bval)
                     if nz.size == 0:
@@ -205,51 +248,50 @@ class NumpyBackend:
                     current -= c
             vv, rf = v[sl], refr[sl]
             if p.leak:
-                vv += p.k * (p.r * current - vv)
+                tmp = p.r * current if p.r != 1.0 else current.copy()
+                tmp -= vv
             else:
-                vv += p.k * (p.r * current)
+                tmp = p.r * current if p.r != 1.0 else current.copy()
+            tmp *= p.k
+            vv += tmp
             s = spiked[sl]
+            np.greater_equal(vv, p.threshold, out=s)
             if p.refractory > 0:
                 inref = rf > 0
-                vv[inref] = 0.0
-                rf[inref] -= 1
-                np.greater_equal(vv, p.threshold, out=s)
-                s &= ~inref
-            else:
-                np.greater_equal(vv, p.threshold, out=s)
-            if p.subtract:
-                vv[s] -= p.threshold
-            else:
-                vv[s] = 0.0
-            if p.refractory > 0:
-                rf[s] = p.refractory
+                if inref.any():
+                    vv[inref] = 0.0
+                    rf[inref] -= 1
+                    s &= ~inref
+            idx = np.flatnonzero(s)
+            if idx.size:
+                if p.subtract:
+                    vv[idx] -= p.threshold
+                else:
+                    vv[idx] = 0.0
+                if p.refractory > 0:
+                    rf[idx] = p.refractory
             for c in p.channels:
-                x = c.x
-                x *= c.decay
-                x += s
-                x[x < floor] = 0.0
-            if p.plastic:
-                posts = np.flatnonzero(s)
-                if posts.size:
-                    for q in p.plastic:
-                        pres = np.flatnonzero(q.x > 0)
-                        if pres.size == 0:
-                            continue
-                        gated = posts
-                        if q.gate is not None:
-                            if q.gate.size == 1:
-                                if not q.gate[0]:
-                                    continue
-                            else:
-                                gated = posts[q.gate[posts]]
-                                if gated.size == 0:
-                                    continue
-                        ix = np.ix_(pres, gated)
-                        w = q.w[ix]
-                        ok = q.allowed[ix]
-                        upd = w + q.A * (q.wmax - w) * q.x[pres, None]
-                        q.w[ix] = np.where(ok, upd, w)
-                        q.exists[ix] |= ok
+                self._update(c, idx)
+            if p.plastic and idx.size:
+                for q in p.plastic:
+                    pres = nzc[q.ch]
+                    if pres.size == 0:
+                        continue
+                    gated = idx
+                    if q.gate is not None:
+                        if q.gate.size == 1:
+                            if not q.gate[0]:
+                                continue
+                        else:
+                            gated = idx[q.gate[idx]]
+                            if gated.size == 0:
+                                continue
+                    ix = np.ix_(pres, gated)
+                    w = q.w[ix]
+                    ok = q.allowed[ix]
+                    upd = w + q.A * (q.wmax - w) * q.x[pres, None]
+                    q.w[ix] = np.where(ok, upd, w)
+                    q.exists[ix] |= ok
         # (3) slow decay of plastic weights
         for q in self.decaying:
             q.w *= q.f

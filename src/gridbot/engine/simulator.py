@@ -4,6 +4,7 @@ saves/restores its whole state (bit-identical continuation)."""
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -118,6 +119,7 @@ class Simulator:
         self._port_shapes = {k: (pops[k].size,) for k in self._ports}
         self._spike_bufs: dict[str, tuple[slice, _SpikeBuffer]] = {}
         self._samples: dict[str, tuple[list[int], list[np.ndarray]]] = {}
+        self._has_probes = bool(network.probes)
         for name, probe in network.probes.items():
             if probe.kind == "spikes":
                 sl = b.pop_slices[probe.target]
@@ -146,7 +148,7 @@ class Simulator:
                 )
             ext[sl] = value
             used.append(sl)
-        if not np.isfinite(ext.sum()):  # one cheap check; find the culprit only on failure
+        if not math.isfinite(ext.sum()):  # one cheap check; find the culprit only on failure
             bad = [k for k in inputs if not np.all(np.isfinite(ext[ports[k]]))]
             self._clear(used)
             raise ValidationError(
@@ -162,19 +164,21 @@ class Simulator:
         raise ValidationError(f"Simulator.step: input {name!r} {why}")
 
     def _clear(self, used: list[slice]) -> None:
-        ext = self.built.ext
-        for sl in used:
-            ext[sl] = 0.0
+        if used:
+            self.built.ext.fill(0.0)
 
     def step(self, inputs: dict[str, np.ndarray] | None = None) -> None:
         """Advance one tick; ``inputs`` maps input-port populations to their current."""
         used = self._apply_inputs(inputs)
-        noise = self.built.noise
-        for sl, std in self._noisy:
-            noise[sl] = std * self.rng.standard_normal(sl.stop - sl.start)
+        if self._noisy:
+            noise = self.built.noise
+            for sl, std in self._noisy:
+                noise[sl] = std * self.rng.standard_normal(sl.stop - sl.start)
         self._backend.step(self.tick)
-        self._clear(used)
-        self._record()
+        if used:
+            self.built.ext.fill(0.0)
+        if self._has_probes:
+            self._record()
         self.tick += 1
 
     def run(self, n_ticks: int, inputs: dict[str, np.ndarray] | None = None) -> None:
@@ -257,6 +261,23 @@ class Simulator:
             out[name] = (np.array(ticks, np.int64), np.array(values))
         return out
 
+    def set_previous_spikes(self, pop: str, indices) -> None:
+        """Make neurons ``indices`` of ``pop`` count as having spiked on the previous tick
+        (e.g. an initial attractor bump): delayed projections deliver them this tick."""
+        sl = self._slice(pop)
+        idx = np.asarray(indices, dtype=np.int64)
+        size = sl.stop - sl.start
+        if idx.size and (idx.min() < 0 or idx.max() >= size):
+            raise ValidationError(
+                f"Simulator.set_previous_spikes: index out of range for {pop!r} of size {size}"
+            )
+        b = self.built
+        row = b.hist[(self.tick - 1) % b.history_rows]
+        row[sl] = False
+        row[sl.start + idx] = True
+        b.refresh_derived()
+        self._backend.refresh()
+
     # ---- state ---------------------------------------------------------------------------
     def get_state(self) -> SimState:
         b = self.built
@@ -274,6 +295,7 @@ class Simulator:
                 )
             live[...] = new
         b.refresh_derived()
+        self._backend.refresh()
         self.tick = int(state.tick)
         self.rng.bit_generator.state = _copy_state_dict(state.rng_state)
 
