@@ -13,7 +13,7 @@ def backend(request) -> str:
     return request.param
 
 
-def random_network(seed: int, n_pops: int = 5) -> Network:
+def random_network(seed: int, n_pops: int = 5, single_tree: bool = False) -> Network:
     """A random network with delays, traces, multiplies, STDP (some start empty), noise,
     refractoriness, both resets and both leaks. Forward edges may have delay 0, backward
     edges and self-projections always have delay >= 1, so there is no zero-delay cycle."""
@@ -68,7 +68,7 @@ def random_network(seed: int, n_pops: int = 5) -> Network:
             k += 1
     for j in range(2):
         post, a, b = names[-1 - j], names[0], names[1]
-        m = int(rng.integers(1, 8))
+        m = 1 if single_tree else int(rng.integers(1, 8))
         a_index = rng.integers(-1, sizes[a], size=(m, sizes[post]))
         net.add(
             Multiply(

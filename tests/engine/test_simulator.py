@@ -17,9 +17,9 @@ def _run(net, backend, inputs, seed=0) -> Simulator:
     return sim
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_numpy_and_numba_identical(seed):
-    net = random_network(seed)
+@pytest.mark.parametrize("seed,single", [(s, False) for s in range(6)] + [(7, True), (8, True)])
+def test_numpy_and_numba_identical(seed, single):
+    net = random_network(seed, single_tree=single)
     inputs = random_inputs(seed, net, 250)
     a, b = _run(net, "numpy", inputs, seed), _run(net, "numba", inputs, seed)
     for name in net.probes:
@@ -128,6 +128,21 @@ def test_input_errors_name_the_problem():
         sim.step({"aa": np.zeros(3)})
     with pytest.raises(ValidationError, match="backend must be one of"):
         Simulator(net, backend="cuda")
+
+
+def test_non_finite_input_is_refused_before_the_tick(backend):
+    net = Network()
+    net.add(Population("a", 3, input_port=True))
+    net.add(Population("b", 2, input_port=True))
+    sim = Simulator(net, backend=backend)
+    sim.step({"a": np.ones(3)})
+    before = sim.get_state()
+    with pytest.raises(ValidationError, match=r"input 'b' neuron 1 is NaN or infinite"):
+        sim.step({"a": np.ones(3), "b": np.array([0.0, np.inf])})
+    assert sim.tick == 1 and np.all(sim.built.ext == 0)
+    np.testing.assert_array_equal(sim.get_state().v, before.v)
+    sim.step()
+    assert sim.tick == 2
 
 
 def test_noise_is_seeded_and_input_is_one_tick():

@@ -3,10 +3,11 @@
 All mutable state lives in three flat buffers (see ``docs/engine.md``):
 
 - ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c``
-- ``ibuf`` (int64): ``refr (N) | scratch (max population size) | nz count per channel (C) |
-  nz list (X)``; the last two are derived from ``x`` (the ascending indices of its non-zero
-  entries per channel, for event-driven propagation) and rebuilt by
-  :meth:`Built.refresh_derived` after ``x`` is set from outside.
+- ``ibuf`` (int64): ``refr (N) | scratch (max pop size) | nz count per channel (C) |
+  nz list (X) | spike count per history row and population (R*P) | spike list per history
+  row (R*N) | merge scratch (max pop size)``. The counts and lists are derived from ``x``
+  and ``hist`` (ascending indices of the non-zero entries, for event-driven propagation)
+  and rebuilt by :meth:`Built.refresh_derived` after ``x`` or ``hist`` is set from outside.
 - ``bbuf`` (bool): ``spiked (N) | hist (R*N) | exists (E) | allowed (E)``
 
 and the constant metadata in two tables ``imeta`` (int64) and ``fmeta`` (float64) whose
@@ -29,15 +30,18 @@ H_N, H_R, H_NPOP, H_NDEL, H_NPL = 0, 1, 2, 3, 4
 H_X, H_W, H_EXT, H_NOISE, H_I, H_C = 5, 6, 7, 8, 9, 10
 H_SPK, H_HIST, H_EXISTS, H_ALLOWED = 11, 12, 13, 14
 H_POP, H_CH, H_DEL, H_IN, H_PROJ, H_MULT, H_PL, H_ZCH, H_STL = 15, 16, 17, 18, 19, 20, 21, 22, 23
-H_FPOP, H_FCH, H_FPL, H_ISCR, H_NZC, H_NZL, H_HANY = 24, 25, 26, 27, 28, 29, 30
-HEADER = 31
+H_FPOP, H_FCH, H_FPL, H_ISCR, H_NZC, H_NZL = 24, 25, 26, 27, 28, 29
+H_HCNT, H_HLST, H_MSCR = 30, 31, 32
+HEADER = 33
 # per-row widths of the int tables
 POP_W = 12  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1
 CH_W = 5  # pre neuron offset, size, delay, x offset (absolute in fbuf), pre population index
 IN_W = 3  # kind (0 projection, 1 multiply), sign (+1 / -1), id
 PROJ_W = 5  # channel, w offset (abs), n_pre, n_post, post offset
-MULT_W = 11  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
-#             (fmeta), b monotone (b_index non-decreasing), bptr off (imeta, n_b + 1 entries)
+MULT_W = 14  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
+#             (fmeta), b monotone (b_index non-decreasing), bptr off (imeta, n_b + 1 entries),
+#             single tree (m == 1), aptr off (imeta, n_a + 1), apost off (imeta): the posts
+#             whose A synapse is a neuron k are apost[aptr[k]:aptr[k+1]] (single tree only)
 PL_W = 8  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
 #          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per post)
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
@@ -116,9 +120,13 @@ class Built:
             nz = np.flatnonzero(x[ch.start : ch.start + ch.size])
             cnt[c] = nz.size
             lst[ch.start : ch.start + nz.size] = nz
-        hist, hany = self.views["hist"], self.views["hist_any"]
+        hist, hcnt, hlst = self.views["hist"], self.views["hist_count"], self.views["hist_list"]
         for p, name in enumerate(self.order):
-            hany[:, p] = hist[:, self.pop_slices[name]].any(axis=1)
+            sl = self.pop_slices[name]
+            for r in range(hist.shape[0]):
+                nz = np.flatnonzero(hist[r, sl])
+                hcnt[r, p] = nz.size
+                hlst[r, sl.start : sl.start + nz.size] = nz
 
     def weight_block(self, name: str) -> np.ndarray:
         """The live ``(pre, post)`` weight block of projection ``name`` (a view)."""
@@ -290,12 +298,13 @@ def build(network: Network) -> Built:
     fbuf = np.zeros(fl.n)
     if w_init:
         fbuf[o_w : o_w + WN] = np.concatenate(w_init)
-    n_ch = len(channels)
-    o_nzc, o_nzl = N + max_post, N + max_post + n_ch
-    ibuf = np.zeros(N + max_post + n_ch + X, np.int64)
+    n_ch, P = len(channels), len(order)
+    il = _Alloc()
+    o_refr, o_iscr, o_nzc, o_nzl = il.take(N), il.take(max_post), il.take(n_ch), il.take(X)
+    o_hcnt, o_hlst, o_mscr = il.take(R * P), il.take(R * N), il.take(max_post)
+    ibuf = np.zeros(il.n, np.int64)
     bl = _Alloc()
     o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
-    o_hany = bl.take(R * len(order))  # derived: did population p spike in history row r
     bbuf = np.zeros(bl.n, np.bool_)
     for name in plastic:
         p = proj_info[name]
@@ -360,9 +369,17 @@ def build(network: Network) -> Built:
         monotone = bool(np.all(np.diff(m.b_index) >= 0))
         # bptr[k] .. bptr[k+1]: the trees whose B synapse is b neuron k (when monotone)
         bptr = np.searchsorted(m.b_index, np.arange(pops[m.b_pre].size + 1)) if monotone else [0]
+        single, aptr, apost = m.n_trees == 1, [0], [0]
+        if single:  # inverse of a_index: posts grouped by their A neuron, ascending
+            a0 = m.a_index[0]
+            posts = np.flatnonzero(a0 >= 0)
+            posts = posts[np.argsort(a0[posts], kind="stable")]
+            apost = posts
+            aptr = np.searchsorted(a0[posts], np.arange(pops[m.a_pre].size + 1))
         mult_rows.append((info.channel_a, info.channel_b, m.n_trees, pops[m.post].size,
                           pop_off[m.post], iput(ag), iput(bg), fput(m.a_weight),
-                          fput(m.b_weight), monotone, iput(bptr)))  # fmt: skip
+                          fput(m.b_weight), monotone, iput(bptr), single, iput(aptr),
+                          iput(apost)))  # fmt: skip
     head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:
@@ -388,8 +405,8 @@ def build(network: Network) -> Built:
         len(plastic),
     )
     head[[H_X, H_W, H_EXT, H_NOISE, H_I, H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
-    head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, N
-    head[[H_NZC, H_NZL, H_HANY]] = o_nzc, o_nzl, o_hany
+    head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, o_iscr
+    head[[H_NZC, H_NZL, H_HCNT, H_HLST, H_MSCR]] = o_nzc, o_nzl, o_hcnt, o_hlst, o_mscr
     imeta = np.concatenate([head, *itabs]) if itabs else head
     fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
 
@@ -400,12 +417,13 @@ def build(network: Network) -> Built:
         "ext": fbuf[o_ext : o_ext + N],
         "noise": fbuf[o_noise : o_noise + N],
         "I": fbuf[o_i : o_i + N],
-        "refr": ibuf[:N],
+        "refr": ibuf[o_refr : o_refr + N],
         "nz_count": ibuf[o_nzc : o_nzc + n_ch],
         "nz_list": ibuf[o_nzl : o_nzl + X],
         "spiked": bbuf[o_spk : o_spk + N],
         "hist": bbuf[o_hist : o_hist + R * N].reshape(R, N),
-        "hist_any": bbuf[o_hany : o_hany + R * len(order)].reshape(R, len(order)),
+        "hist_count": ibuf[o_hcnt : o_hcnt + R * P].reshape(R, P),
+        "hist_list": ibuf[o_hlst : o_hlst + R * N].reshape(R, N),
         "exists": bbuf[o_ex : o_ex + E],
         "allowed": bbuf[o_al : o_al + E],
     }

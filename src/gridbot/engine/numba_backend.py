@@ -22,11 +22,13 @@ from gridbot.engine.build import (
     H_FCH,
     H_FPL,
     H_FPOP,
-    H_HANY,
+    H_HCNT,
     H_HIST,
+    H_HLST,
     H_I,
     H_IN,
     H_ISCR,
+    H_MSCR,
     H_MULT,
     H_N,
     H_NDEL,
@@ -56,38 +58,45 @@ from gridbot.engine.build import (
 
 
 @njit(cache=True, nogil=True)
-def _trace_update(x, s, decay, floor, lst, cnt, any_s):  # pragma: no cover - compiled
-    """x = x*decay + s, flushing x < floor to 0; lst <- ascending indices of x != 0.
+def _trace_update(x, decay, floor, lst, cnt, spl, scnt, tmp):  # pragma: no cover - compiled
+    """x = x*decay + s, flushing x < floor to 0, visiting only the entries that can change.
 
-    ``cnt`` is the current count of non-zero entries and ``any_s`` whether s has a spike;
-    returns the new count. Shortcuts are exact: with no spike an all-zero trace stays
-    zero, and with decay 0 the trace is s itself."""
-    if not any_s:
-        if cnt == 0:
-            return 0
-        if decay == 0.0:  # x*0 + 0 == 0 for the non-zero entries; the rest are 0 already
-            for u in range(cnt):
-                x[lst[u]] = 0.0
-            return 0
-    cnt = 0
+    ``lst[:cnt]``: ascending indices of x != 0 (updated; the new count is returned);
+    ``spl[:scnt]``: ascending indices of the spikes; ``tmp``: scratch. Exact: an entry that
+    is 0 and does not spike stays 0 (0*decay + 0), and with decay 0 the trace is s."""
+    if scnt == 0 and cnt == 0:
+        return 0
     if decay == 0.0 and floor <= 1.0:  # x*0 + s == s exactly (x is finite and >= 0)
-        for j in range(x.size):
-            if s[j]:
-                x[j] = 1.0
-                lst[cnt] = j
-                cnt += 1
-            else:
-                x[j] = 0.0
-        return cnt
-    for j in range(x.size):
-        xv = x[j] * decay + (1.0 if s[j] else 0.0)
+        for u in range(cnt):
+            x[lst[u]] = 0.0
+        for u in range(scnt):
+            j = spl[u]
+            x[j] = 1.0
+            lst[u] = j
+        return scnt
+    a = b = n = 0
+    while a < cnt or b < scnt:  # merge the two ascending lists
+        ja = lst[a] if a < cnt else 1 << 62
+        jb = spl[b] if b < scnt else 1 << 62
+        if ja <= jb:
+            j = ja
+            a += 1
+        else:
+            j = jb
+        s = 0.0
+        if jb == j:
+            s = 1.0
+            b += 1
+        xv = x[j] * decay + s
         if xv < floor:
             xv = 0.0
         x[j] = xv
         if xv != 0.0:
-            lst[cnt] = j
-            cnt += 1
-    return cnt
+            tmp[n] = j
+            n += 1
+    for u in range(n):
+        lst[u] = tmp[u]
+    return n
 
 
 @njit(cache=True, nogil=True)
@@ -147,10 +156,31 @@ def _multiply_events(
 
 
 @njit(cache=True, nogil=True)
-def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory):  # pragma: no cover
-    """Euler LIF step, refractoriness, spike and reset; True if any neuron spiked."""
-    any_spike = False
-    if refractory == 0:  # branch-free form of the loop below (vectorises)
+def _single_tree(fb, ib, im, fm, ci, sign, xa, alst, acnt, aw, bval, aptr, apost):  # noqa: E501
+    """A Multiply with one tree per post: post i gets the single term
+    (a_w[i] * xa[a_index[i]]) * bval, added to (subtracted from) I directly. Exact: with one
+    term, 0 + term == term; posts whose A trace is 0 get +0, which changes nothing."""
+    if bval == 0.0:
+        return
+    for u in range(acnt):
+        k = ib[alst + u]
+        xk = fb[xa + k]
+        for t in range(im[aptr + k], im[aptr + k + 1]):
+            i = im[apost + t]
+            term = (fm[aw + i] * xk) * bval
+            if sign > 0:
+                fb[ci + i] += term
+            else:
+                fb[ci + i] -= term
+
+
+@njit(cache=True, nogil=True)
+def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory, spl):  # pragma: no cover
+    """Euler LIF step, refractoriness, spike and reset; the ascending indices of the neurons
+    that spiked go to ``spl``, their count is returned."""
+    n_spk = 0
+    if refractory == 0:  # branch-free form of the loop below (vectorises), then compaction
+        any_spike = False
         for n in range(v.size):
             vv = v[n]
             vv = vv + k * (r * cur[n] - vv) if leak else vv + k * (r * cur[n])
@@ -159,7 +189,11 @@ def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory):  # pragma: n
             v[n] = reset if s else vv
             spk[n] = s
             any_spike |= s
-        return any_spike
+        if any_spike:
+            for n in range(v.size):
+                spl[n_spk] = n
+                n_spk += 1 if spk[n] else 0
+        return n_spk
     for n in range(v.size):
         if refr[n] > 0:
             v[n] = 0.0
@@ -170,23 +204,25 @@ def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory):  # pragma: n
         vv = vv + k * (r * cur[n] - vv) if leak else vv + k * (r * cur[n])
         s = vv >= thr
         if s:
-            any_spike = True
             vv = vv - thr if subtract else 0.0
             refr[n] = refractory
+            spl[n_spk] = n
+            n_spk += 1
         v[n] = vv
         spk[n] = s
-    return any_spike
+    return n_spk
 
 
 @njit(cache=True, nogil=True)
-def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, lst, cnt, spoff, goff, gsize, scr, A, wmax,
-          npost):  # pragma: no cover - compiled  # fmt: skip
+def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, lst, cnt, spl, scnt, goff, gsize, scr, A,
+          wmax, npost):  # pragma: no cover - compiled  # fmt: skip
     """On post spikes (gated), w += A*(wmax - w)*x_pre for allowed pairs with x_pre > 0."""
     if gsize == 1 and not bb[goff]:
         return
     n_post = 0  # the post neurons that spiked (and whose gate spiked)
-    for i in range(npost):
-        if bb[spoff + i] and (gsize <= 1 or bb[goff + i]):
+    for u in range(scnt):
+        i = ib[spl + u]
+        if gsize <= 1 or bb[goff + i]:
             ib[scr + n_post] = i
             n_post += 1
     if n_post == 0:
@@ -205,13 +241,24 @@ def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, lst, cnt, spoff, goff, gsize, sc
 
 @njit(cache=True, nogil=True)
 def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
-    """One whole tick (steps 1-4 of docs/engine.md)."""
+    """One whole tick (steps 1-4 of docs/engine.md). Returns -1, or the index of the first
+    neuron whose external input is NaN or infinite (then nothing was changed)."""
     N, R = im[H_N], im[H_R]
     floor = fm[0]
     o_hist, o_spk, o_i, o_c = im[H_HIST], im[H_SPK], im[H_I], im[H_C]
     o_ext, o_noise = im[H_EXT], im[H_NOISE]
     o_ex, o_al, o_iscr = im[H_EXISTS], im[H_ALLOWED], im[H_ISCR]
-    o_x, o_nzc, o_nzl, o_hany, P = im[H_X], im[H_NZC], im[H_NZL], im[H_HANY], im[H_NPOP]
+    o_x, o_nzc, o_nzl, P = im[H_X], im[H_NZC], im[H_NZL], im[H_NPOP]
+    o_hcnt, o_hlst, o_mscr = im[H_HCNT], im[H_HLST], im[H_MSCR]
+    now = tick % R
+    # (0) refuse non-finite external input before touching any state
+    bad = 0
+    for n in range(N):
+        bad += 0 if abs(fb[o_ext + n]) <= 1.7976931348623157e308 else 1
+    if bad:
+        for n in range(N):
+            if not abs(fb[o_ext + n]) <= 1.7976931348623157e308:
+                return n
     # (1) delayed channels
     for kk in range(im[H_NDEL]):
         c = im[im[H_DEL] + kk]
@@ -224,11 +271,12 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
             im[row + 4],
         )
         hrow = (tick - delay) % R
-        src = o_hist + hrow * N + pre_off
+        src = o_hlst + hrow * N + pre_off
         lo = o_nzl + xoff - o_x
-        ib[o_nzc + c] = _trace_update(fb[xoff : xoff + size], bb[src : src + size],
-                                      fm[im[H_FCH] + c], floor, ib[lo : lo + size],
-                                      ib[o_nzc + c], bb[o_hany + hrow * P + pre])  # fmt: skip
+        ib[o_nzc + c] = _trace_update(fb[xoff : xoff + size], fm[im[H_FCH] + c], floor,
+                                      ib[lo : lo + size], ib[o_nzc + c], ib[src : src + size],
+                                      ib[o_hcnt + hrow * P + pre],
+                                      ib[o_mscr : o_mscr + size])  # fmt: skip
     # (2) populations in topological order
     for p in range(im[H_NPOP]):
         row = im[H_POP] + p * POP_W
@@ -261,9 +309,14 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                                   ib[o_nzc + ch])  # fmt: skip
             else:
                 mrow = im[H_MULT] + idx * MULT_W
-                cb, m = im[mrow + 1], im[mrow + 2]
+                ca, cb, m = im[mrow], im[mrow + 1], im[mrow + 2]
                 ag, bg, aw, bw = im[mrow + 5], im[mrow + 6], im[mrow + 7], im[mrow + 8]
                 if ib[o_nzc + cb] == 0:
+                    any_nz = False
+                elif im[mrow + 11]:  # one tree per post: scatter each term straight into I
+                    _single_tree(fb, ib, im, fm, ci, sign, im[im[H_CH] + ca * CH_W + 3],
+                                 o_nzl + im[im[H_CH] + ca * CH_W + 3] - o_x, ib[o_nzc + ca],
+                                 aw, fm[bw] * fb[im[bg]], im[mrow + 12], im[mrow + 13])  # fmt: skip
                     any_nz = False
                 elif im[mrow + 9]:
                     blst = o_nzl + im[im[H_CH] + cb * CH_W + 3] - o_x
@@ -279,28 +332,30 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                     for i in range(size):
                         fb[ci + i] -= fb[o_c + i]
         spk = bb[o_spk + off : o_spk + off + size]
-        any_spike = _lif(fb[off : off + size], ib[off : off + size], fb[ci : ci + size], spk,
-                         k, r, thr, subtract, leak, refractory)  # fmt: skip
-        bb[o_hany + (tick % R) * P + p] = any_spike
+        spl = o_hlst + now * N + off  # this tick's spike list of the population
+        n_spk = _lif(fb[off : off + size], ib[off : off + size], fb[ci : ci + size], spk,
+                     k, r, thr, subtract, leak, refractory, ib[spl : spl + size])  # fmt: skip
+        ib[o_hcnt + now * P + p] = n_spk
         # zero-delay channels of this population
         for z in range(im[row + 8], im[row + 9]):
             ch = im[im[H_ZCH] + z]
             xoff = im[im[H_CH] + ch * CH_W + 3]
             lo = o_nzl + xoff - o_x
-            ib[o_nzc + ch] = _trace_update(fb[xoff : xoff + size], spk, fm[im[H_FCH] + ch],
-                                           floor, ib[lo : lo + size], ib[o_nzc + ch],
-                                           any_spike)  # fmt: skip
+            ib[o_nzc + ch] = _trace_update(fb[xoff : xoff + size], fm[im[H_FCH] + ch], floor,
+                                           ib[lo : lo + size], ib[o_nzc + ch],
+                                           ib[spl : spl + size], n_spk,
+                                           ib[o_mscr : o_mscr + size])  # fmt: skip
         # STDP of plastic projections into this population
-        if any_spike:
+        if n_spk:
             for z in range(im[row + 10], im[row + 11]):
                 q = im[im[H_STL] + z]
                 lrow = im[H_PL] + q * PL_W
-                sch, woff, npre, moff = im[lrow], im[lrow + 1], im[lrow + 2], im[lrow + 5]
+                sch, woff, moff = im[lrow], im[lrow + 1], im[lrow + 5]
                 goff, gsize = im[lrow + 6], im[lrow + 7]
                 A, wmax = fm[im[H_FPL] + q * FPL_W], fm[im[H_FPL] + q * FPL_W + 1]
                 xoff = im[im[H_CH] + sch * CH_W + 3]
                 _stdp(fb, ib, bb, woff, o_ex + moff, o_al + moff, xoff, o_nzl + xoff - o_x,
-                      ib[o_nzc + sch], o_spk + off, o_spk + goff, gsize, o_iscr, A, wmax,
+                      ib[o_nzc + sch], spl, n_spk, o_spk + goff, gsize, o_iscr, A, wmax,
                       size)  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
@@ -313,6 +368,7 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
     # (4) this tick's spikes into the history
     hrow = o_hist + (tick % R) * N
     bb[hrow : hrow + N] = bb[o_spk : o_spk + N]
+    return -1
 
 
 class NumbaBackend:
@@ -324,8 +380,8 @@ class NumbaBackend:
         self.built = built
         self._args = (built.fbuf, built.ibuf, built.bbuf, built.imeta, built.fmeta)
 
-    def step(self, tick: int) -> None:
-        tick_kernel(*self._args, tick)
+    def step(self, tick: int) -> int:
+        return tick_kernel(*self._args, tick)
 
     def refresh(self) -> None:
         """Nothing to do: the kernel's derived arrays live in the Built (refresh_derived)."""

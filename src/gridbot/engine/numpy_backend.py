@@ -116,7 +116,7 @@ class NumpyBackend:
             projs.append((int(ch), chans[ch].x, w))
         mults = []
         for q in range(len(built.multiplies)):
-            _, cb, m, npost, _, ag, bg, aw, bw, _, _ = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
+            _, cb, m, npost, _, ag, bg, aw, bw = im[im[B.H_MULT] + q * B.MULT_W :][:9]
             sz = m * npost
             a_idx, a_w = im[ag : ag + sz].reshape(m, npost), fm[aw : aw + sz].reshape(m, npost)
             mults.append((int(cb), im[bg : bg + m], fm[bw : bw + m], a_idx, a_w))
@@ -204,10 +204,14 @@ class NumpyBackend:
         self.nz[c.id] = np.flatnonzero(x)
 
     # ------------------------------------------------------------------------------------
-    def step(self, tick: int) -> None:
+    def step(self, tick: int) -> int:
+        """One tick; returns -1, or the index of the first neuron whose external input is
+        NaN or infinite (then nothing was changed)."""
         b = self.built
         fb, v, refr, spiked, hist = b.fbuf, b.v, b.refr, b.spiked, b.hist
         ext, noise, cur = b.ext, b.noise, b.I
+        if not np.isfinite(ext).all():
+            return int(np.flatnonzero(~np.isfinite(ext))[0])
         nzc = self.nz
         # (1) delayed channels from the history at tick - delay
         for c in self.delayed:
@@ -297,3 +301,4 @@ class NumpyBackend:
             q.w *= q.f
         # (4) this tick's spikes into the history
         hist[tick % self.R] = spiked
+        return -1

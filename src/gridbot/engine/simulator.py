@@ -4,7 +4,6 @@ saves/restores its whole state (bit-identical continuation)."""
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -148,14 +147,7 @@ class Simulator:
                 )
             ext[sl] = value
             used.append(sl)
-        if not math.isfinite(ext.sum()):  # one cheap check; find the culprit only on failure
-            bad = [k for k in inputs if not np.all(np.isfinite(ext[ports[k]]))]
-            self._clear(used)
-            raise ValidationError(
-                f"Simulator.step: input {bad[0] if bad else '?'!r} contains NaN or inf "
-                f"(or is too large); give finite currents"
-            )
-        return used
+        return used  # NaN / inf are refused by the backend (before it changes anything)
 
     def _bad_input(self, name: str) -> None:
         pops = self.network.populations
@@ -174,9 +166,15 @@ class Simulator:
             noise = self.built.noise
             for sl, std in self._noisy:
                 noise[sl] = std * self.rng.standard_normal(sl.stop - sl.start)
-        self._backend.step(self.tick)
+        bad = self._backend.step(self.tick)
         if used:
             self.built.ext.fill(0.0)
+        if bad >= 0:
+            pop = next(k for k, sl in self.built.pop_slices.items() if sl.start <= bad < sl.stop)
+            raise ValidationError(
+                f"Simulator.step: input {pop!r} neuron {bad - self.built.pop_slices[pop].start} "
+                f"is NaN or infinite; give finite currents (the tick was not run)"
+            )
         if self._has_probes:
             self._record()
         self.tick += 1
