@@ -45,6 +45,7 @@ def test_recruitment_one_at_a_time_typed_single_blobs():
     pcs = np.array([e[1] for e in rec.events])
     assert np.count_nonzero(t >= 0) == len(rec.events)
     assert np.array_equal(t[pcs], types)
+    assert np.array_equal(brain.pc_types, t)
     xs, ys = np.arange(0.0, 4.0, 0.01), np.arange(0.0, 3.0, 0.01)
     f = decode.place_fields(conn, brain.sim, xs, ys)
     print(

@@ -32,6 +32,7 @@ class Recruitment:
 
     events: list[tuple[int, int, int]] = field(default_factory=list)
     exhausted: int = 0  # a relay fired but no free PC was left
+    types: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # -1/0/1 per PC
 
     @property
     def n_pc0(self) -> int:
@@ -70,7 +71,7 @@ class Brain:
         self._initial = self.sim.get_state()
         self._decay = math.exp(-cfg.dt / cfg.motor.tau_readout) if cfg.motor.tau_readout else 0
         self.motor_trace = np.zeros(3)  # LMC, AMC CW, AMC CCW
-        self.recruitment = Recruitment()
+        self.recruitment = self._new_log()
         self.centre = (0.0, 0.0)
         self._token_prev = -1
         b = self.sim.built
@@ -83,6 +84,15 @@ class Brain:
         self.n_sdc = cfg.step.n_directions
         self._ready = False
 
+    def _new_log(self) -> Recruitment:
+        return Recruitment(types=np.full(self.conn.config.place.n_cells, -1, np.int64))
+
+    @property
+    def pc_types(self) -> np.ndarray:
+        """Per PC: -1 free, 0 PC0, 1 PC1 (kept from the recruitment log; equals
+        ``decode.pc_types`` without reading the weight masks)."""
+        return self.recruitment.types
+
     # ---- episode ---------------------------------------------------------------------
     def reset(self, heading_deg: float = 90.0, position=(0.0, 0.0)) -> None:
         """A fresh brain (initial state, no learned synapses) calibrated to the start
@@ -91,7 +101,7 @@ class Brain:
         sim.set_state(copy.deepcopy(self._initial))
         self.encoder.reset()
         self.motor_trace[:] = 0.0
-        self.recruitment = Recruitment()
+        self.recruitment = self._new_log()
         x, y = (float(position[0]), float(position[1]))
         self.centre = (x, y)
         deg = conn.deg_per_hdc
@@ -152,6 +162,7 @@ class Brain:
             if self._token_prev >= 0:
                 kind = 0 if sp[sl["relay0"]][0] else 1
                 self.recruitment.events.append((self.sim.tick - 1, self._token_prev, kind))
+                self.recruitment.types[self._token_prev] = kind
             else:
                 self.recruitment.exhausted += 1
         tok = np.flatnonzero(sp[sl["token"]])
