@@ -1,0 +1,62 @@
+"""Encoders: scan -> SBC, colour -> GDC, odometry -> counters, with clipping counted."""
+
+import numpy as np
+import pytest
+
+from gridbot.connectome.encode import Encoder
+from gridbot.connectome.sensory import sbc_index
+from gridbot.errors import ValidationError
+
+
+def test_scan_bins_by_offset_and_band(conn):
+    enc = Encoder(conn)
+    scan = np.full(64, np.inf)
+    scan[0], scan[63], scan[31] = 0.2, 1.0, 3.9  # -29 deg near, +29 deg band 2, ~0 band 3
+    scan[10] = np.nan  # invalid
+    scan[20] = 0.05  # below range_min
+    out = enc.scan(scan)
+    cfg = conn.config
+    want = {int(sbc_index(0, -29, cfg)), int(sbc_index(2, 29, cfg)),
+            int(sbc_index(3, round(enc.ray_angles_deg[31]), cfg))}  # fmt: skip
+    assert set(np.flatnonzero(out).tolist()) == want
+    assert not enc.scan(np.full(64, np.nan)).any()  # vision off
+    with pytest.raises(ValidationError, match="expected 64 rays"):
+        enc.scan(np.zeros(10))
+
+
+def test_colour_needs_a_valid_ray(conn):
+    enc = Encoder(conn)
+    colour = np.full(64, -1)
+    colour[5], colour[6] = 2, 3
+    scan = np.full(64, 1.0)
+    scan[6] = np.nan
+    assert enc.colour(colour, scan).tolist() == [0, 0, 1, 0]
+    assert enc.colour(colour).tolist() == [0, 0, 1, 1]
+
+
+def test_odometry_clips_and_counts(conn):
+    enc = Encoder(conn)
+    d, rot = enc.odometry(0.1, np.deg2rad(50.0))
+    assert np.isclose(d, 0.001) and np.allclose(rot, [-0.5, 0.5])
+    d, _ = enc.odometry(1.0, 0.0)  # 1 m/s: the speed cell counts 0.3 m/s
+    assert d == conn.config.odometry.distance_per_spike
+    d, _ = enc.odometry(-0.2, 0.0)
+    assert d == 0.0
+    st = enc.stats
+    assert (st.speed_clipped, st.speed_negative, st.ticks) == (1, 1, 3)
+    assert np.isclose(st.lost_distance, 0.007 + 0.002)
+    with pytest.raises(ValidationError, match="finite"):
+        enc.odometry(np.nan, 0.0)
+
+
+def test_wta_switches_when_the_drive_moves(brain):
+    blind, none = np.full(64, np.nan), np.full(64, -1)
+    brain.reset(heading_deg=0.0)
+    for a, b in ((2, 5), (5, 1), (1, 0)):
+        for _ in range(6):
+            brain.step(blind, none, (0.0, 0.0), np.eye(8)[a], 0.0)
+        assert np.flatnonzero(brain.spikes("sdc")).tolist() == [a]
+        drive = np.eye(8)[b] + 0.3 * np.eye(8)[a]  # the old direction keeps a weak drive
+        for _ in range(3):
+            brain.step(blind, none, (0.0, 0.0), drive, 0.0)
+        assert np.flatnonzero(brain.spikes("sdc")).tolist() == [b]
