@@ -126,7 +126,7 @@ class Agent:
         if tick % self.decode_every == 0:
             pos = brain.position()
             rec.append("decoded/tick", tick)
-            rec.append("decoded/pose", (pos[0], pos[1], act.heading_deg))
+            rec.append("decoded/pose", (pos[0], pos[1], self.brain.heading_deg()))
         rec.events("spikes", tick, np.flatnonzero(self._spiked))
         if raw.new_collisions:
             counters.collisions[stage.name] += 1
@@ -147,7 +147,7 @@ class Agent:
         active = self.types[pc]
         return Activity(
             tick=tick,
-            heading_deg=self.brain.heading_deg(),
+            heading=self.brain.heading_deg,
             sdc=sp[sl["sdc"]],
             bc=sp[sl["bc"]],
             pc0_active=bool((active == 0).any()),

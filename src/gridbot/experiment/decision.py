@@ -9,11 +9,14 @@ ever sees the true pose or the true map.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 N_DIRECTIONS = 8
+#: decision drive of the chosen direction (SDC threshold is 1; leaky SDCs need more)
+DRIVE = 1.5
 
 
 @dataclass
@@ -21,7 +24,6 @@ class Activity:
     """What the decision module may read, as of the last network tick."""
 
     tick: int
-    heading_deg: float  # decoded from the HDC bump (NaN when there is no bump)
     sdc: np.ndarray  # bool (8,)
     bc: np.ndarray  # bool (n_bc,) border cells (vision and/or recall)
     pc0_active: bool
@@ -29,6 +31,12 @@ class Activity:
     pc_recruited: bool  # a PC was recruited this tick (a relay fired with a free PC)
     border_near: bool  # some near sensory border cell fired (vision)
     lmc: bool = False
+    #: decodes the heading from the HDC bump on demand (degrees; NaN with no bump)
+    heading: Callable[[], float] = lambda: float("nan")
+
+    @property
+    def heading_deg(self) -> float:
+        return self.heading()
 
     @property
     def pc_active(self) -> bool:
@@ -41,7 +49,7 @@ class Decision:
     recruit: float  # PC1 recruitment drive
 
 
-def _one_hot(d: int, strength: float = 1.0) -> np.ndarray:
+def _one_hot(d: int, strength: float = DRIVE) -> np.ndarray:
     out = np.zeros(N_DIRECTIONS)
     out[d % N_DIRECTIONS] = strength
     return out

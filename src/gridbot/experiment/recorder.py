@@ -115,10 +115,18 @@ class Recorder:
 
     def events(self, group: str, tick: int, indices: np.ndarray) -> None:
         """Append sparse events (e.g. spikes of one layer in one tick) to ``group``."""
-        if len(indices) == 0:
+        n = len(indices)
+        if n == 0:
             return
-        self.append(f"{group}/tick", np.full(len(indices), tick, dtype=np.int64))
-        self.append(f"{group}/index", np.asarray(indices, dtype=np.int32))
+        bt, bi = self._buffers[f"{group}/tick"], self._buffers[f"{group}/index"]
+        if bt.n + n <= len(bt.buf) and bi.n + n <= len(bi.buf):  # fast path: room in both
+            bt.buf[bt.n : bt.n + n] = tick
+            bi.buf[bi.n : bi.n + n] = indices
+            bt.n += n
+            bi.n += n
+        else:
+            bt.append(np.full(n, tick, dtype=np.int64))
+            bi.append(np.asarray(indices, dtype=np.int32))
 
     def declare_events(self, group: str) -> None:
         self.series(f"{group}/tick", (), np.int64)
