@@ -25,7 +25,10 @@ def colsum(m: np.ndarray) -> np.ndarray:
     """
     if m.shape[1] == 1:
         return np.cumsum(m[:, 0])[-1:]
-    return m.sum(axis=0)
+    return np.add.reduce(m, axis=0)  # what m.sum(axis=0) calls, without its wrapper
+
+
+_EMPTY = np.zeros(0, np.int64)
 
 
 @dataclass
@@ -80,6 +83,8 @@ class _Pop:
     refractory: int
     noise: bool
     port: bool
+    index: int
+    idle_ok: bool  # memoryless (leak, k == 1), no port/bias/noise/refractoriness
     incoming: list
     channels: list[_Chan]
     plastic: list[_Plastic]
@@ -167,6 +172,13 @@ class NumpyBackend:
                     refr,
                     bool(noise),
                     bool(built.network.populations[built.order[p]].input_port),
+                    p,
+                    bool(leak)
+                    and float(k) == 1.0
+                    and float(bias) == 0.0
+                    and not noise
+                    and refr == 0
+                    and not built.network.populations[built.order[p]].input_port,
                     inc,
                     zch,
                     stl,
@@ -174,11 +186,15 @@ class NumpyBackend:
             )
         self.R = built.history_rows
         self.chans = chans
+        b = built
+        self._views = (b.fbuf, b.v, b.refr, b.spiked, b.hist, b.ext, b.noise, b.I)
         self.refresh()
 
     def refresh(self) -> None:
-        """Rebuild the per-channel non-zero index cache from the traces (after set_state)."""
+        """Rebuild the caches derived from the state (after set_state)."""
         self.nz = [np.flatnonzero(c.x) for c in self.chans]
+        v, s = self.built.v, self.built.spiked
+        self.busy = [bool(v[p.sl].any() or s[p.sl].any()) for p in self.pops]
 
     def _update(self, c: _Chan, idx: np.ndarray) -> None:
         """x = x*decay + s for the spikes ``idx`` (ascending), flush, refresh the cache.
@@ -201,21 +217,19 @@ class NumpyBackend:
             x[idx] += 1.0
         if self.floor > 0.0:
             x[x < self.floor] = 0.0
-        self.nz[c.id] = np.flatnonzero(x)
+        self.nz[c.id] = x.nonzero()[0]
 
     # ------------------------------------------------------------------------------------
     def step(self, tick: int) -> int:
         """One tick; returns -1, or the index of the first neuron whose external input is
         NaN or infinite (then nothing was changed)."""
-        b = self.built
-        fb, v, refr, spiked, hist = b.fbuf, b.v, b.refr, b.spiked, b.hist
-        ext, noise, cur = b.ext, b.noise, b.I
+        fb, v, refr, spiked, hist, ext, noise, cur = self._views
         if not np.isfinite(ext).all():
             return int(np.flatnonzero(~np.isfinite(ext))[0])
         nzc = self.nz
         # (1) delayed channels from the history at tick - delay
         for c in self.delayed:
-            self._update(c, np.flatnonzero(hist[(tick - c.delay) % self.R, c.pre]))
+            self._update(c, hist[(tick - c.delay) % self.R, c.pre].nonzero()[0])
         # (2) populations in topological order
         for p in self.pops:
             sl = p.sl
@@ -228,6 +242,7 @@ class NumpyBackend:
                 current += p.bias
             if p.noise:
                 current += noise[sl]
+            contributed = False
             for q in p.incoming:
                 if isinstance(q, _Proj):
                     nz = nzc[q.ch]
@@ -241,16 +256,42 @@ class NumpyBackend:
                 else:
                     if nzc[q.ch_b].size == 0:
                         continue
+                    if q.xb_idx.size == 1:  # one tree: its single row is the column sum
+                        b0 = q.bw[0] * fb[q.xb_idx[0]]
+                        if b0 == 0.0:
+                            continue
+                        c = (q.aw[0] * fb[q.xa_idx[0]]) * b0
+                        contributed = True
+                        if q.sign > 0:
+                            current += c
+                        else:
+                            current -= c
+                        continue
                     bval = q.bw * fb[q.xb_idx]
-                    nz = np.flatnonzero(bval)
+                    nz = bval.nonzero()[0]
                     if nz.size == 0:
                         continue
                     c = colsum((q.aw[nz] * fb[q.xa_idx[nz]]) * bval[nz, None])
+                contributed = True
                 if q.sign > 0:
                     current += c
                 else:
                     current -= c
             vv, rf = v[sl], refr[sl]
+            s = spiked[sl]
+            if p.idle_ok and not contributed:
+                # memoryless unit with I == 0: v + 1*(0 - v) == +0 exactly, no spike
+                if self.busy[p.index]:
+                    vv.fill(0.0)
+                    s.fill(False)
+                    self.busy[p.index] = False
+                    for c in p.channels:
+                        self._update(c, _EMPTY)
+                elif p.channels:
+                    for c in p.channels:
+                        self._update(c, _EMPTY)
+                continue
+            self.busy[p.index] = True
             if p.leak:
                 tmp = p.r * current if p.r != 1.0 else current.copy()
                 tmp -= vv
@@ -258,7 +299,6 @@ class NumpyBackend:
                 tmp = p.r * current if p.r != 1.0 else current.copy()
             tmp *= p.k
             vv += tmp
-            s = spiked[sl]
             np.greater_equal(vv, p.threshold, out=s)
             if p.refractory > 0:
                 inref = rf > 0
@@ -266,7 +306,7 @@ class NumpyBackend:
                     vv[inref] = 0.0
                     rf[inref] -= 1
                     s &= ~inref
-            idx = np.flatnonzero(s)
+            idx = s.nonzero()[0]  # (np.flatnonzero costs 3 us more per call)
             if idx.size:
                 if p.subtract:
                     vv[idx] -= p.threshold
@@ -290,7 +330,7 @@ class NumpyBackend:
                             gated = idx[q.gate[idx]]
                             if gated.size == 0:
                                 continue
-                    ix = np.ix_(pres, gated)
+                    ix = (pres[:, None], gated[None, :])  # np.ix_, without its overhead
                     w = q.w[ix]
                     ok = q.allowed[ix]
                     upd = w + q.A * (q.wmax - w) * q.x[pres, None]
