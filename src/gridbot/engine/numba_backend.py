@@ -7,6 +7,8 @@ contracts to FMA), which makes both backends bit-identical.
 
 from __future__ import annotations
 
+import functools
+
 from numba import njit
 
 from gridbot.engine.build import (
@@ -379,8 +381,10 @@ class NumbaBackend:
     def __init__(self, built: Built) -> None:
         self.built = built
         self._args = (built.fbuf, built.ibuf, built.bbuf, built.imeta, built.fmeta)
+        # step(tick) == tick_kernel(*args, tick), with the arguments bound once (cheaper)
+        self.step = functools.partial(tick_kernel, *self._args)
 
-    def step(self, tick: int) -> int:
+    def step(self, tick: int) -> int:  # replaced per instance by the bound partial
         return tick_kernel(*self._args, tick)
 
     def refresh(self) -> None:

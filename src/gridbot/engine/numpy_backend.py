@@ -69,6 +69,7 @@ class _Plastic:
     wmax: float
     f: float  # slow-decay factor per tick (1.0: none)
     gate: np.ndarray | None  # view of the gate's spikes (size 1 or post size)
+    all_allowed: bool = False
 
 
 @dataclass
@@ -146,6 +147,8 @@ class NumpyBackend:
                 )
             )
         self.decaying = [p for p in plast if p.f != 1.0]
+        for q in plast:
+            q.all_allowed = bool(q.allowed.all())
         self.pops = []
         for p in range(int(im[B.H_NPOP])):
             row = im[im[B.H_POP] + p * B.POP_W :][: B.POP_W]
@@ -186,6 +189,8 @@ class NumpyBackend:
             )
         self.R = built.history_rows
         self.chans = chans
+        for p in self.pops:
+            p.tmp = np.empty(p.sl.stop - p.sl.start)
         b = built
         self._views = (b.fbuf, b.v, b.refr, b.spiked, b.hist, b.ext, b.noise, b.I)
         self.refresh()
@@ -251,8 +256,10 @@ class NumpyBackend:
                     if nz.size == 1:  # a one-row column sum is the row itself
                         j = nz[0]
                         c = q.x[j] * q.w[j]
-                    else:
-                        c = colsum(q.x[nz, None] * q.w[nz])
+                    else:  # (take is faster than fancy indexing)
+                        m = q.w.take(nz, axis=0)
+                        m *= q.x.take(nz)[:, None]
+                        c = colsum(m)
                 else:
                     if nzc[q.ch_b].size == 0:
                         continue
@@ -267,11 +274,14 @@ class NumpyBackend:
                         else:
                             current -= c
                         continue
-                    bval = q.bw * fb[q.xb_idx]
+                    bval = q.bw * fb.take(q.xb_idx)
                     nz = bval.nonzero()[0]
                     if nz.size == 0:
                         continue
-                    c = colsum((q.aw[nz] * fb[q.xa_idx[nz]]) * bval[nz, None])
+                    m = q.aw.take(nz, axis=0)  # (a_w * xa) * bval
+                    m *= fb.take(q.xa_idx.take(nz, axis=0))
+                    m *= bval.take(nz)[:, None]
+                    c = colsum(m)
                 contributed = True
                 if q.sign > 0:
                     current += c
@@ -292,12 +302,17 @@ class NumpyBackend:
                         self._update(c, _EMPTY)
                 continue
             self.busy[p.index] = True
-            if p.leak:
-                tmp = p.r * current if p.r != 1.0 else current.copy()
-                tmp -= vv
+            tmp = p.tmp  # v += k*(r*I - v) (leak) or v += k*(r*I); r == 1, k == 1 are exact
+            if p.r != 1.0:
+                np.multiply(current, p.r, out=tmp)
+                if p.leak:
+                    tmp -= vv
+            elif p.leak:
+                np.subtract(current, vv, out=tmp)
             else:
-                tmp = p.r * current if p.r != 1.0 else current.copy()
-            tmp *= p.k
+                tmp[:] = current
+            if p.k != 1.0:
+                tmp *= p.k
             vv += tmp
             np.greater_equal(vv, p.threshold, out=s)
             if p.refractory > 0:
@@ -332,10 +347,17 @@ class NumpyBackend:
                                 continue
                     ix = (pres[:, None], gated[None, :])  # np.ix_, without its overhead
                     w = q.w[ix]
-                    ok = q.allowed[ix]
-                    upd = w + q.A * (q.wmax - w) * q.x[pres, None]
-                    q.w[ix] = np.where(ok, upd, w)
-                    q.exists[ix] |= ok
+                    upd = q.wmax - w  # w + A*(wmax - w)*x, in the kernel's order
+                    upd *= q.A
+                    upd *= q.x[pres, None]
+                    upd += w
+                    if q.all_allowed:
+                        q.w[ix] = upd
+                        q.exists[ix] = True
+                    else:
+                        ok = q.allowed[ix]
+                        q.w[ix] = np.where(ok, upd, w)
+                        q.exists[ix] |= ok
         # (3) slow decay of plastic weights
         for q in self.decaying:
             q.w *= q.f

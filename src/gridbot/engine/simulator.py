@@ -119,6 +119,8 @@ class Simulator:
         self._spike_bufs: dict[str, tuple[slice, _SpikeBuffer]] = {}
         self._samples: dict[str, tuple[list[int], list[np.ndarray]]] = {}
         self._has_probes = bool(network.probes)
+        self._ext = self.built.ext
+        self._backend_step = self._backend.step
         for name, probe in network.probes.items():
             if probe.kind == "spikes":
                 sl = b.pop_slices[probe.target]
@@ -127,27 +129,26 @@ class Simulator:
                 self._samples[name] = ([], [])
 
     # ---- stepping ------------------------------------------------------------------------
-    def _apply_inputs(self, inputs: dict[str, np.ndarray] | None) -> list[slice]:
+    def _apply_inputs(self, inputs: dict[str, np.ndarray] | None) -> bool:
+        """Write this tick's external currents; True if any were given."""
         if not inputs:
-            return []
-        used = []
-        ext, ports = self.built.ext, self._ports
+            return False
+        ext, ports, shapes = self._ext, self._ports, self._port_shapes
         for name, value in inputs.items():
             sl = ports.get(name)
             if sl is None:
-                self._clear(used)
+                ext.fill(0.0)
                 self._bad_input(name)
             if type(value) is not np.ndarray:
                 value = np.asarray(value, dtype=np.float64)
-            if value.shape != self._port_shapes[name] and value.ndim:
-                self._clear(used)
+            if value.shape != shapes[name] and value.ndim:
+                ext.fill(0.0)
                 raise ValidationError(
                     f"Simulator.step: input {name!r} has shape {value.shape}; population "
-                    f"{name!r} needs {self._port_shapes[name]} (or a scalar)"
+                    f"{name!r} needs {shapes[name]} (or a scalar)"
                 )
             ext[sl] = value
-            used.append(sl)
-        return used  # NaN / inf are refused by the backend (before it changes anything)
+        return True  # NaN / inf are refused by the backend (before it changes anything)
 
     def _bad_input(self, name: str) -> None:
         pops = self.network.populations
@@ -161,14 +162,14 @@ class Simulator:
 
     def step(self, inputs: dict[str, np.ndarray] | None = None) -> None:
         """Advance one tick; ``inputs`` maps input-port populations to their current."""
-        used = self._apply_inputs(inputs)
+        used = self._apply_inputs(inputs) if inputs else False
         if self._noisy:
             noise = self.built.noise
             for sl, std in self._noisy:
                 noise[sl] = std * self.rng.standard_normal(sl.stop - sl.start)
-        bad = self._backend.step(self.tick)
+        bad = self._backend_step(self.tick)
         if used:
-            self.built.ext.fill(0.0)
+            self._ext.fill(0.0)
         if bad >= 0:
             pop = next(k for k, sl in self.built.pop_slices.items() if sl.start <= bad < sl.stop)
             raise ValidationError(
