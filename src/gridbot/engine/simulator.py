@@ -227,13 +227,14 @@ class Simulator:
         return self.built.spiked[self._slice(pop)].copy()
 
     def voltage(self, pop: str) -> np.ndarray:
-        """Membrane voltages of ``pop`` (a live view)."""
-        return self.built.v[self._slice(pop)]
+        """Membrane voltages of ``pop`` (a live, read-only view)."""
+        return _read_only(self.built.v[self._slice(pop)])
 
     def trace(self, projection: str) -> np.ndarray:
-        """The trace a projection's current is computed from (a live view)."""
+        """The trace a projection's current is computed from (a live, read-only view; the
+        backends keep caches derived from it)."""
         ch = self.built.channels[self._proj(projection).channel]
-        return self.built.x[ch.start : ch.start + ch.size]
+        return _read_only(self.built.x[ch.start : ch.start + ch.size])
 
     def weights(self, projection: str) -> np.ndarray:
         """The live ``(pre, post)`` weight block (a view; writing it changes the run)."""
@@ -325,6 +326,11 @@ class Simulator:
         sim = cls(network, backend=backend, seed=seed)
         sim.restore(path)
         return sim
+
+
+def _read_only(view: np.ndarray) -> np.ndarray:
+    view.flags.writeable = False
+    return view
 
 
 def _copy_state(rng: np.random.Generator) -> dict:
