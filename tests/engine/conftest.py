@@ -82,8 +82,8 @@ def random_network(seed: int, n_pops: int = 5, single_tree: bool = False) -> Net
                 b_weight=rng.random(m) * 2,
                 a_tau=0.02,
                 b_tau=float(rng.choice([0.0, 0.03])),
-                a_delay=int(rng.integers(0, 2)),
-                b_delay=int(rng.integers(0, 2)),
+                a_delay=int(rng.integers(0, 2)) if names.index(a) < names.index(post) else 1,
+                b_delay=int(rng.integers(0, 2)) if names.index(b) < names.index(post) else 1,
                 sign=str(rng.choice(["exc", "inh"])),
             )  # fmt: skip
         )

@@ -32,6 +32,8 @@ import pytest
 
 from gridbot.engine import STDP, Network, Population, Probe, Projection, Simulator
 
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")  # Brian2's pyparsing use
+
 N_IN, N_OUT, N_TICKS, DT = 20, 60, 300, 0.01
 TAU_EXC, TAU_INH, TAU_M = 0.02, 0.05, 0.03
 A, WMAX = 0.05, 0.4

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import random_inputs, random_network
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gridbot.engine import Network, Population, Probe, Projection, Simulator
 from gridbot.errors import SimulationError, ValidationError
@@ -30,6 +32,18 @@ def test_numpy_and_numba_identical(seed, single):
     assert a.built.x.tobytes() == b.built.x.tobytes()
     np.testing.assert_array_equal(a.built.exists, b.built.exists)
     assert sum(len(a.data[k]) for k in net.probes) > 0
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(100, 10_000), n_pops=st.integers(2, 6), single=st.booleans())
+def test_numpy_and_numba_identical_hypothesis(seed, n_pops, single):
+    net = random_network(seed, n_pops=n_pops, single_tree=single)
+    inputs = random_inputs(seed, net, 120)
+    a, b = _run(net, "numpy", inputs, seed), _run(net, "numba", inputs, seed)
+    assert a.get_state().W.tobytes() == b.get_state().W.tobytes()
+    for name in net.probes:
+        np.testing.assert_array_equal(a.data[name].indices, b.data[name].indices)
+        np.testing.assert_array_equal(a.data[name].ticks, b.data[name].ticks)
 
 
 def test_random_networks_exercise_plasticity():
