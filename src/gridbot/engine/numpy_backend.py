@@ -198,8 +198,6 @@ class NumpyBackend:
     def refresh(self) -> None:
         """Rebuild the caches derived from the state (after set_state)."""
         self.nz = [np.flatnonzero(c.x) for c in self.chans]
-        v, s = self.built.v, self.built.spiked
-        self.busy = [bool(v[p.sl].any() or s[p.sl].any()) for p in self.pops]
 
     def _update(self, c: _Chan, idx: np.ndarray) -> None:
         """x = x*decay + s for the spikes ``idx`` (ascending), flush, refresh the cache.
@@ -291,17 +289,11 @@ class NumpyBackend:
             s = spiked[sl]
             if p.idle_ok and not contributed:
                 # memoryless unit with I == 0: v + 1*(0 - v) == +0 exactly, no spike
-                if self.busy[p.index]:
-                    vv.fill(0.0)
-                    s.fill(False)
-                    self.busy[p.index] = False
-                    for c in p.channels:
-                        self._update(c, _EMPTY)
-                elif p.channels:
-                    for c in p.channels:
-                        self._update(c, _EMPTY)
+                vv.fill(0.0)
+                s.fill(False)
+                for c in p.channels:
+                    self._update(c, _EMPTY)
                 continue
-            self.busy[p.index] = True
             tmp = p.tmp  # v += k*(r*I - v) (leak) or v += k*(r*I); r == 1, k == 1 are exact
             if p.r != 1.0:
                 np.multiply(current, p.r, out=tmp)

@@ -227,8 +227,8 @@ class Simulator:
         return self.built.spiked[self._slice(pop)].copy()
 
     def voltage(self, pop: str) -> np.ndarray:
-        """Membrane voltages of ``pop`` (a live, read-only view)."""
-        return _read_only(self.built.v[self._slice(pop)])
+        """Membrane voltages of ``pop`` (a live view; writing it sets the voltages)."""
+        return self.built.v[self._slice(pop)]
 
     def trace(self, projection: str) -> np.ndarray:
         """The trace a projection's current is computed from (a live, read-only view; the
