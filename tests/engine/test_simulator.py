@@ -186,3 +186,19 @@ def test_set_previous_spikes_starts_a_bump(backend):
     assert set(rec.indices.tolist()) == {3, 4}
     with pytest.raises(ValidationError, match="out of range"):
         sim.set_previous_spikes("ring", [10])
+
+
+def test_writing_voltage_and_ports_directly(backend):
+    """Callers may set voltages (e.g. integrator charges) and write the ports themselves."""
+    net = Network()
+    net.add(Population("m", 3))  # memoryless, no input: the idle shortcut applies
+    net.add(Population("i", 2, leak=False, reset="subtract", input_port=True))
+    sim = Simulator(net, backend=backend)
+    sim.voltage("m")[:] = [0.5, 2.0, 0.0]
+    sim.voltage("i")[:] = [0.75, 0.25]
+    sim.built.ext[sim.built.pop_slices["i"]] = [0.5, 0.5]
+    sim.step(None)
+    np.testing.assert_array_equal(sim.voltage("m"), 0.0)  # v + 1*(0 - v) == 0, no spike
+    assert not sim.spikes("m").any()
+    assert sim.spikes("i").tolist() == [True, False]
+    np.testing.assert_allclose(sim.voltage("i"), [0.25, 0.75])
