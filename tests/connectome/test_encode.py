@@ -53,10 +53,23 @@ def test_wta_switches_when_the_drive_moves(brain):
     blind, none = np.full(64, np.nan), np.full(64, -1)
     brain.reset(heading_deg=0.0)
     for a, b in ((2, 5), (5, 1), (1, 0)):
-        for _ in range(6):
+        for _ in range(45):
             brain.step(blind, none, (0.0, 0.0), np.eye(8)[a], 0.0)
         assert np.flatnonzero(brain.spikes("sdc")).tolist() == [a]
-        drive = np.eye(8)[b] + 0.3 * np.eye(8)[a]  # the old direction keeps a weak drive
-        for _ in range(3):
+        # the new direction gets the top drive, the old one keeps the second
+        drive = np.eye(8)[b] + 0.95 * np.eye(8)[a]
+        seen = []
+        for _ in range(45):
             brain.step(blind, none, (0.0, 0.0), drive, 0.0)
-        assert np.flatnonzero(brain.spikes("sdc")).tolist() == [b]
+            seen.append(np.flatnonzero(brain.spikes("sdc")).tolist())
+        assert seen[-1] == [b] and all(len(s) <= 1 for s in seen)
+
+
+def test_reset_forgets_the_last_drive(brain):
+    blind, none = np.full(64, np.nan), np.full(64, -1)
+    brain.reset(heading_deg=0.0)
+    for _ in range(5):
+        brain.step(blind, none, (0.1, 0.0), np.eye(8)[3], 1.0)
+    brain.reset(heading_deg=0.0)
+    assert not brain.sim.voltage("sdc").any() and not brain.spikes("sdc").any()
+    assert not brain.spikes("relay1").any() and brain.position().tolist() == [0.0, 0.0]

@@ -16,10 +16,15 @@ def test_every_heading_and_direction(brain):
     for h in range(360):
         brain.reset(heading_deg=float(h))
         for s in range(sdc_deg.size):
-            for _ in range(4):
+            for _ in range(2):  # without drive the SDC lets go at once
                 brain.step(BLIND, NONE, (0.0, 0.0), zero, 0.0)
+            assert not brain.spikes("sdc").any()
             brain.motor_trace[:] = 0.0
-            drive = np.eye(sdc_deg.size)[s]
+            drive = 1.5 * np.eye(sdc_deg.size)[s]  # the decision module's one-hot drive
+            for _ in range(40):
+                v, w = brain.step(BLIND, NONE, (0.0, 0.0), drive, 0.0)
+                if brain.spikes("sdc")[s]:
+                    break
             for _ in range(3):
                 v, w = brain.step(BLIND, NONE, (0.0, 0.0), drive, 0.0)
             assert np.flatnonzero(brain.spikes("sdc")).tolist() == [s]
@@ -46,19 +51,31 @@ def test_every_heading_and_direction(brain):
     assert not bad, bad[:5]
 
 
+def _winner_after(brain, drive, ticks, scan=BLIND):
+    seen = []
+    for _ in range(ticks):
+        brain.step(scan, NONE, (0.0, 0.0), drive, 0.0)
+        seen.append(np.flatnonzero(brain.spikes("sdc")).tolist())
+    return seen
+
+
 def test_wta_highest_unblocked_drive_wins(brain):
+    rng = np.random.default_rng(5)
+    for _ in range(20):  # ranked drives 0.05 apart, the decision module's graded form
+        order = rng.permutation(8)
+        drive = np.zeros(8)
+        drive[order] = 1.0 - 0.05 * np.arange(8)
+        brain.reset(heading_deg=0.0)
+        seen = _winner_after(brain, drive, 100)
+        assert all(s == [order[0]] for s in seen[-40:]), (order, seen)
     brain.reset(heading_deg=0.0)
     drive = np.array([0.9, 0.2, 0.6, 0.1, 0.0, 0.3, 0.7, 0.8])
-    for _ in range(12):
-        brain.step(BLIND, NONE, (0.0, 0.0), drive, 0.0)
-    assert np.flatnonzero(brain.spikes("sdc")).tolist() == [0]
+    assert _winner_after(brain, drive, 80)[-1] == [0]
     # a near wall straight ahead (heading 0) fires BC 0 and blocks direction 0
     scan = np.full(64, np.inf)
     scan[25:39] = 0.2
-    fired = np.zeros(8, int)
-    for k in range(10):
-        brain.step(scan, NONE, (0.0, 0.0), drive, 0.0)
-        if k >= 5:
-            fired += brain.spikes("sdc")
+    seen = _winner_after(brain, drive, 60, scan)
     assert brain.spikes("bc")[0]
-    assert fired.tolist() == [0, 0, 0, 0, 0, 0, 0, 5]  # the blocked winner never fires
+    assert seen[0] == [] and all(0 not in s for s in seen)  # the blocked winner never fires
+    assert all(s == [7] for s in seen[-20:])  # the best unblocked one wins
+    assert not any(_winner_after(brain, np.zeros(8), 50)[1:])  # no drive, no step

@@ -54,31 +54,18 @@ def run(ticks: int = 10000, warmup: int = 3000, backend: str = "numba", seed: in
     build_s = time.perf_counter() - t0
     start, _ = lawnmower(Box(), spacing=0.3, margin=0.25)
     brain.reset(heading_deg=start[2], position=start[:2])
-    enc, sim = brain.encoder, brain.sim
-    inputs, raw = [], []
-    for scan, colour, odo, drive, rec in synthetic_episode(brain, warmup + ticks):
-        raw.append((scan, colour, odo, drive, rec))
-    for scan, colour, odo, drive, rec in raw:
-        d, rot = enc.odometry(*odo)
-        inputs.append({"speed": d, "rot": rot, "sbc": enc.scan(scan),
-                       "gdc": enc.colour(colour, scan), "sdc": drive, "relay1": rec})  # fmt: skip
-    ext, sl = sim.built.ext, brain._sl
-
-    def write(inp: dict) -> None:  # what Brain.step writes, pre-encoded
-        for name, val in inp.items():
-            ext[sl[name]] = val
-
+    sim = brain.sim
+    raw = list(synthetic_episode(brain, warmup + ticks))
+    inputs = [brain.port_values(*obs) for obs in raw]
     for k in range(warmup):
-        write(inputs[k])
-        sim.step(None)
+        brain.step_ports(inputs[k])
     per = np.empty(ticks)
     active = 0
     spiked = sim.built.spiked
     for k in range(ticks):
         inp = inputs[warmup + k]
         a = time.perf_counter_ns()
-        write(inp)
-        sim.step(None)
+        brain.step_ports(inp)
         per[k] = time.perf_counter_ns() - a
         active += int(spiked.sum())
     kern = np.empty(2000)

@@ -75,8 +75,8 @@ class Brain:
         self.centre = (0.0, 0.0)
         self._token_prev = -1
         b = self.sim.built
-        self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc",
-                                                 "speed", "rot", "sbc", "gdc", "sdc")}  # fmt: skip
+        ports = ("speed", "rot", "sbc", "gdc", "sdc", "sdc_race")
+        self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc", *ports)}
         self._ext = b.ext  # live view of the engine's external currents (input ports)
         self._spiked = b.spiked
         deg_max = 360.0 / cfg.head_direction.n_cells
@@ -99,6 +99,7 @@ class Brain:
         pose: one calibration tick lights the HDC cell, the GC discs and the token."""
         conn, sim = self.conn, self.sim
         sim.set_state(copy.deepcopy(self._initial))
+        self._ext[:] = 0.0  # the ports are not part of the state: no drive leaks in
         self.encoder.reset()
         self.motor_trace[:] = 0.0
         self.recruitment = self._new_log()
@@ -129,12 +130,16 @@ class Brain:
         self._token_prev = 0
         self._ready = True
 
-    def step(self, scan: np.ndarray, colour: np.ndarray, odometry, decision_drive=None,
-             recruit_drive: float = 0.0) -> tuple[float, float]:  # fmt: skip
-        """One 10 ms tick; returns the motor command ``(v, omega)``."""
-        if not self._ready:
-            raise SimulationError("Brain.step: call reset(heading_deg, position) first")
-        enc, ext, sl = self.encoder, self._ext, self._sl
+    def port_values(
+        self,
+        scan: np.ndarray,
+        colour: np.ndarray,
+        odometry,
+        decision_drive=None,
+        recruit_drive: float = 0.0,
+    ) -> dict[str, object]:
+        """The input-port currents of one tick (encoders applied; clipping counted)."""
+        enc = self.encoder
         d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
         dd = np.zeros(self.n_sdc) if decision_drive is None else np.asarray(decision_drive, float)
         if dd.shape != (self.n_sdc,) or not np.all(np.isfinite(dd)):
@@ -144,17 +149,36 @@ class Brain:
         rec = float(recruit_drive)
         if not math.isfinite(rec):
             raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
-        # the ports are written in place every tick (what Simulator.step(inputs) does,
-        # without its per-call name and shape checks)
-        ext[sl["speed"]] = d
-        ext[sl["rot"]] = rot
-        ext[sl["sbc"]] = enc.scan(scan)
-        ext[sl["gdc"]] = enc.colour(colour, scan)
-        ext[sl["sdc"]] = dd * self.conn.config.step.drive_gain
-        ext[sl["relay1"]] = rec
+        st = self.conn.config.step
+        return {
+            "speed": d,
+            "rot": rot,
+            "sbc": enc.scan(scan),
+            "gdc": enc.colour(colour, scan),
+            "sdc_race": dd * st.drive_gain,
+            "sdc": dd * st.hold_drive,
+            "relay1": rec,
+        }
+
+    def step_ports(self, ports: dict[str, object]) -> tuple[float, float]:
+        """One tick from :meth:`port_values` output (written in place, as
+        ``Simulator.step(inputs)`` would, without its per-call name and shape checks)."""
+        if not self._ready:
+            raise SimulationError("Brain.step: call reset(heading_deg, position) first")
+        ext, sl = self._ext, self._sl
+        for name, value in ports.items():
+            ext[sl[name]] = value
         self.sim.step(None)
         self._after_tick()
         return self.command()
+
+    def step(self, scan: np.ndarray, colour: np.ndarray, odometry, decision_drive=None,
+             recruit_drive: float = 0.0) -> tuple[float, float]:  # fmt: skip
+        """One 10 ms tick; returns the motor command ``(v, omega)``."""
+        if not self._ready:
+            raise SimulationError("Brain.step: call reset(heading_deg, position) first")
+        return self.step_ports(self.port_values(scan, colour, odometry, decision_drive,
+                                                recruit_drive))  # fmt: skip
 
     def _after_tick(self) -> None:
         sp, sl = self._spiked, self._sl

@@ -201,21 +201,35 @@ class GoalConfig(_Section):
 
 @dataclass(frozen=True)
 class StepConfig(_Section):
-    """SDC winner-take-all over n directions; BC d blocks direction s within block_deg."""
+    """SDC: a race re-run every ``race_ticks`` picks the highest unblocked drive.
+
+    A clock cell fires every ``race_ticks``; its trace (time constant ``ramp_tau`` s)
+    inhibits the race cells by ``ramp_gain`` x trace, a descending threshold, so the race
+    cell of the highest ``drive_gain`` x drive crosses first and silences the others
+    (``race_inhibit``). The output cells hold the last race winner (``hold_self`` +
+    ``hold_drive`` x drive >= 1) until another race cell fires or the drive drops.
+    BC d blocks direction s (race and output) when within ``block_deg``.
+    """
 
     n_directions: int = 8
-    tau_m: float = 0.02
+    race_ticks: int = 40
+    ramp_tau: float = 0.2
+    ramp_gain: float = 3.0
     drive_gain: float = 2.0
-    w_self: float = 1.0
-    w_inhibit: float = 2.0
+    race_inhibit: float = 4.0
+    hold_self: float = 0.7
+    hold_drive: float = 0.5
     block_deg: float = 30.0
     block_weight: float = 10.0
     _checks = (
         ("n_directions", {"low": 2, "integer": True}),
-        ("tau_m", POS),
+        ("race_ticks", {"low": 2, "integer": True}),
+        ("ramp_tau", POS),
+        ("ramp_gain", NONNEG),
         ("drive_gain", POS),
-        ("w_self", NONNEG),
-        ("w_inhibit", NONNEG),
+        ("race_inhibit", NONNEG),
+        ("hold_self", {"low": 0, "high": 0.999}),
+        ("hold_drive", NONNEG),
         ("block_deg", {"low": 0, "high": 180}),
         ("block_weight", NONNEG),
     )

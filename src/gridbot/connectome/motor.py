@@ -1,8 +1,16 @@
 """Step decision cells (SDC), HD down-sampling, linear and angular motor cells.
 
-- ``sdc`` (8 directions ``45 s``): leaky units, input port for the decision drive; winner
-  take all by self-excitation and mutual inhibition (d1); ``bc`` d inhibits ``sdc`` s (d0)
-  when the border direction is within ``block_deg`` of s.
+- step decision (8 directions ``45 s``), a race re-run every ``race_ticks``:
+  ``sdc_clock`` (1) is a counter with bias ``1/race_ticks``; its trace inhibits the race
+  cells ``sdc_race`` (8, memoryless, input port ``drive_gain x drive``) by
+  ``ramp_gain x exp(-k dt / ramp_tau)`` k ticks after its spike: a descending threshold,
+  so the highest drive crosses first; a race spike silences the other race cells for the
+  rest of the cycle (d1). ``sdc`` (8, memoryless, input port ``hold_drive x drive``) is
+  the output: set by its race cell (d0), cleared by any other race cell (d0), held by
+  self-excitation (d1) while its drive lasts, exclusive (d1). ``bc`` d inhibits race and
+  output cell s (d0) when the border direction is within ``block_deg`` of s. (Leaky units
+  with self-excitation and mutual inhibition, the first design, mis-ranked 20 % of
+  drives 0.1 apart and oscillated on near ties: measured, docs/connectome.md.)
 - ``hd8`` (8 sectors of 45 deg centred on the SDC directions), ``hd36`` (10-degree bins):
   OR of the HDC cells they pool.
 - ``lmc`` (1): ``sum_s hd8[s] x sdc[s]``: forward only when heading's sector is desired.
@@ -35,14 +43,24 @@ def rotation_rule(desired_deg: np.ndarray, bin_deg: np.ndarray, bin_width: float
 def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt, st, m = cfg.dt, cfg.step, cfg.motor
     ns, n_hd, nb = st.n_directions, cfg.head_direction.n_cells, m.n_fine
-    net.add(Population("sdc", ns, tau_m=max(st.tau_m, dt), threshold=1.0, input_port=True))
     sdc_deg = np.arange(ns) * 360.0 / ns
     bc_deg = np.arange(cfg.border.n_directions) * 360.0 / cfg.border.n_directions
     block = np.abs(circular_diff(bc_deg[:, None], sdc_deg[None, :])) <= st.block_deg
-    net.add(Projection("bc_sdc", "bc", "sdc", block * st.block_weight, sign="inh"))
-    net.add(Projection("sdc_hold", "sdc", "sdc", np.eye(ns) * st.w_self, delay=1))
-    net.add(Projection("sdc_compete", "sdc", "sdc", (1 - np.eye(ns)) * st.w_inhibit, delay=1,
+    eye, others = np.eye(ns), 1 - np.eye(ns)
+    net.add(Population("sdc_clock", 1, tau_m=dt, threshold=1.0, reset="subtract", leak=False,
+                       bias=1.0 / st.race_ticks))  # fmt: skip
+    net.add(threshold_unit("sdc_race", ns, dt, threshold=1.0, input_port=True))
+    net.add(Projection("sdc_ramp", "sdc_clock", "sdc_race", st.ramp_gain, tau=st.ramp_tau,
                        sign="inh"))  # fmt: skip
+    net.add(Projection("sdc_race_block", "bc", "sdc_race", block * st.block_weight, sign="inh"))
+    net.add(Projection("sdc_race_lateral", "sdc_race", "sdc_race", others * st.race_inhibit,
+                       delay=1, sign="inh"))  # fmt: skip
+    net.add(threshold_unit("sdc", ns, dt, threshold=1.0, input_port=True))
+    net.add(Projection("sdc_set", "sdc_race", "sdc", eye * 2.0))
+    net.add(Projection("sdc_clear", "sdc_race", "sdc", others * 2.0, sign="inh"))
+    net.add(Projection("sdc_hold", "sdc", "sdc", eye * st.hold_self, delay=1))
+    net.add(Projection("sdc_exclusive", "sdc", "sdc", others * 1.0, delay=1, sign="inh"))
+    net.add(Projection("bc_sdc", "bc", "sdc", block * st.block_weight, sign="inh"))
     net.add(threshold_unit("hd8", ns, dt))
     net.add(Projection("hdc_hd8", "hdc", "hd8", sector_members(n_hd, ns)))
     net.add(threshold_unit("hd36", nb, dt))
@@ -60,4 +78,4 @@ def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(Multiply("amc_trees", "amc", "hd36", a_idx[keep], "sdc", s_idx[keep]))
     net.add(Projection("amc_compete", "amc", "amc", np.array([[0.0, 2.0], [2.0, 0.0]]),
                        delay=1, sign="inh"))  # fmt: skip
-    return ["sdc", "hd8", "hd36", "lmc", "amc"]
+    return ["sdc_clock", "sdc_race", "sdc", "hd8", "hd36", "lmc", "amc"]
