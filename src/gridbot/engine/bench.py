@@ -51,7 +51,7 @@ def _time_backend(backend: str, n_ticks: int, chunk: int, seed: int) -> dict:
     chunks, kernel = [], []
     perf = time.perf_counter
     backend_step = sim._backend.step
-    n_chunks = max(1, n_ticks // chunk)
+    n_chunks = max(2, n_ticks // chunk)  # at least one chunk of each kind
     for c in range(n_chunks):
         base = warm + c * chunk
         inputs = [drv.inputs(t) for t in range(base, base + chunk)]

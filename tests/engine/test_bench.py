@@ -1,0 +1,16 @@
+"""The engine benchmark runs end to end (tiny tick counts) and reports what it promises."""
+
+from __future__ import annotations
+
+from gridbot.engine import bench
+
+
+def test_bench_reports_both_backends_identical():
+    res = bench.run(n_ticks=200, chunk=100)
+    for key in ("numpy_us_per_tick", "numba_us_per_tick", "numba_compile_s",
+                "n_neurons", "mean_spikes_per_tick"):  # fmt: skip
+        assert res[key] > 0, key
+    assert res["backends_identical"] is True
+    assert res["n_neurons"] == 1626
+    assert res["numba_cache"] in ("hit", "miss")
+    assert 5 < res["mean_spikes_per_tick"] < 200  # sparse, but not silent
