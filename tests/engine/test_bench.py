@@ -6,7 +6,7 @@ from gridbot.engine import bench
 
 
 def test_bench_reports_both_backends_identical():
-    res = bench.run(n_ticks=200, chunk=100)
+    res = bench.run(n_ticks=100, chunk=100)  # fewer ticks than two chunks: still both kinds
     for key in ("numpy_us_per_tick", "numba_us_per_tick", "numba_compile_s",
                 "n_neurons", "mean_spikes_per_tick"):  # fmt: skip
         assert res[key] > 0, key

@@ -38,7 +38,8 @@ def _time_backend(backend: str, n_ticks: int, chunk: int, seed: int) -> dict:
     from gridbot.engine.simulator import Simulator
 
     warm = 500
-    drv = BenchDriver(warm + n_ticks + 1, seed)
+    n_chunks = max(2, n_ticks // chunk)  # at least one chunk of each kind
+    drv = BenchDriver(warm + n_chunks * chunk + 1, seed)
     sim = Simulator(bench_network(), backend=backend, seed=seed)
     seed_bumps(sim)
     start = _census(sim)
@@ -51,7 +52,6 @@ def _time_backend(backend: str, n_ticks: int, chunk: int, seed: int) -> dict:
     chunks, kernel = [], []
     perf = time.perf_counter
     backend_step = sim._backend.step
-    n_chunks = max(2, n_ticks // chunk)  # at least one chunk of each kind
     for c in range(n_chunks):
         base = warm + c * chunk
         inputs = [drv.inputs(t) for t in range(base, base + chunk)]
