@@ -182,19 +182,22 @@ class Brain:
 
     def _after_tick(self) -> None:
         sp, sl = self._spiked, self._sl
-        if sp[sl["relay0"]][0] or sp[sl["relay1"]][0]:
+        r0, r1 = sp[sl["relay0"].start], sp[sl["relay1"].start]
+        if r0 or r1:
             if self._token_prev >= 0:
-                kind = 0 if sp[sl["relay0"]][0] else 1
+                kind = 0 if r0 else 1
                 self.recruitment.events.append((self.sim.tick - 1, self._token_prev, kind))
                 self.recruitment.types[self._token_prev] = kind
             else:
                 self.recruitment.exhausted += 1
-        tok = np.flatnonzero(sp[sl["token"]])
-        self._token_prev = int(tok[0]) if tok.size else -1
-        amc = sp[sl["amc"]]
-        s = np.array([sp[sl["lmc"]][0], amc[AMC_CW], amc[AMC_CCW]], dtype=float)
-        self.motor_trace *= self._decay
-        self.motor_trace += s
+        tok = sp[sl["token"]]
+        k = int(tok.argmax())
+        self._token_prev = k if tok[k] else -1
+        a0, m = sl["amc"].start, self.motor_trace
+        m *= self._decay
+        m[0] += sp[sl["lmc"].start]
+        m[1] += sp[a0 + AMC_CW]
+        m[2] += sp[a0 + AMC_CCW]
 
     def command(self) -> tuple[float, float]:
         """The linear motor readout of the smoothed LMC / AMC activity, clipped."""
