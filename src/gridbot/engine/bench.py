@@ -18,8 +18,11 @@ import numpy as np
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--ticks", type=int, default=10_000,
-                        help="timed ticks per backend (default: %(default)s)")  # fmt: skip
+    parser.add_argument(
+        "--ticks", type=int, default=20_000,
+        help="timed ticks per backend: half whole Simulator.step calls, half the backend's "
+        "tick alone (default: %(default)s)",
+    )  # fmt: skip
     parser.add_argument("--chunk", type=int, default=500, help="ticks per timed chunk")
     parser.add_argument("--seed", type=int, default=0, help="input seed")
 
@@ -85,7 +88,7 @@ def _time_backend(backend: str, n_ticks: int, chunk: int, seed: int) -> dict:
     }
 
 
-def run(n_ticks: int = 10_000, chunk: int = 500, seed: int = 0) -> dict:
+def run(n_ticks: int = 20_000, chunk: int = 500, seed: int = 0) -> dict:
     from gridbot.engine.numba_backend import tick_kernel
 
     hits_before = sum(tick_kernel.stats.cache_hits.values())
@@ -102,7 +105,7 @@ def run(n_ticks: int = 10_000, chunk: int = 500, seed: int = 0) -> dict:
         "numba_compile_s": round(nb["first_step_s"], 3),
         "numba_cache": cache,
         "numba_cache_dir": os.environ.get("NUMBA_CACHE_DIR", "(numba default: __pycache__)"),
-        "ticks_timed_per_backend": nb["ticks_timed"],
+        "ticks_timed_per_backend": nb["ticks_timed"],  # half steps, half backend ticks
         "chunk_ticks": chunk,
         "n_neurons": nb["n_neurons"],
         "synapses_start": nb["synapses_start"],
