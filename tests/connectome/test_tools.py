@@ -71,6 +71,24 @@ def test_state_round_trip_continues_identically():
     assert census.synapse_counts(brain.conn, brain.sim)["total_plastic"] > 0
 
 
+def test_save_and_restore_continue_identically(tmp_path):
+    conn = Connectome()
+    brain = Brain(conn, backend="numba", seed=0)
+    brain.reset(heading_deg=0.0, position=(0.25, 0.25))
+    obs = list(synthetic_episode(brain, 2600))
+    for o in obs[:1900]:
+        brain.step(*o)
+    path = brain.save(tmp_path / "b")
+    a = [brain.step(*o) for o in obs[1900:]]
+    other = Brain(conn, backend="numba", seed=0)
+    other.restore(path)
+    assert other.recruitment.events == brain.recruitment.events[: len(other.recruitment.events)]
+    b = [other.step(*o) for o in obs[1900:]]
+    assert a == b
+    assert np.array_equal(other.pc_types, brain.pc_types)
+    assert other.recruitment.events == brain.recruitment.events
+
+
 def test_wiring_diagram_draws_every_population():
     import matplotlib
 

@@ -10,8 +10,10 @@
 from __future__ import annotations
 
 import copy
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -230,10 +232,41 @@ class Brain:
                           copy.deepcopy(self.encoder.stats), copy.deepcopy(self.recruitment),
                           self._token_prev, self.centre)  # fmt: skip
 
-    def save(self, path) -> object:
-        """Write the simulator state (weights, synapses, voltages) to ``path`` (.npz);
-        ``gridbot census --state`` reads it. Returns the path written."""
-        return self.sim.save(path)
+    def save(self, path) -> Path:
+        """Write the simulator state (weights, synapses, voltages) to ``path`` (.npz, read
+        by ``gridbot census --state``) and the brain's own bookkeeping (recruitment log,
+        clipping counts, motor readout, decode centre) next to it (``.brain.json``)."""
+        out = self.sim.save(path)
+        extra = {
+            "events": [list(map(int, e)) for e in self.recruitment.events],
+            "exhausted": self.recruitment.exhausted,
+            "stats": self.encoder.stats.as_dict(),
+            "motor_trace": self.motor_trace.tolist(),
+            "centre": list(self.centre),
+            "token_prev": self._token_prev,
+        }
+        out.with_suffix(".brain.json").write_text(json.dumps(extra))
+        return out
+
+    def restore(self, path) -> None:
+        """Continue from files written by :meth:`save`."""
+        p = Path(path)
+        self.sim.restore(p)
+        side = p.with_suffix(".brain.json")
+        if not side.exists():
+            raise SimulationError(f"Brain.restore: {side} is missing (written by Brain.save)")
+        extra = json.loads(side.read_text())
+        log = self._new_log()
+        log.events = [tuple(e) for e in extra["events"]]
+        log.exhausted = int(extra["exhausted"])
+        for _, pc, kind in log.events:
+            log.types[pc] = kind
+        self.recruitment = log
+        self.encoder.stats = EncoderStats(**extra["stats"])
+        self.motor_trace[:] = extra["motor_trace"]
+        self.centre = tuple(extra["centre"])
+        self._token_prev = int(extra["token_prev"])
+        self._ready = True
 
     def set_state(self, state: BrainState) -> None:
         self.sim.set_state(state.sim)
