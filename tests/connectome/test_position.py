@@ -80,3 +80,16 @@ def test_calibration_on_cell_boundaries_is_stable(brain, drive):
     assert n == 0, "a counter pair fires while the robot stands still"
     assert np.hypot(*(brain.position() - [0.0125, 0.25])) < 1e-9
     assert abs(brain.heading_deg() - 0.5) < 1e-6
+
+
+def test_decode_window_follows_decode_centre(brain, drive):
+    # start near the bottom of a 5 m tall world; decode around the world's centre
+    brain.reset(heading_deg=90.0, position=(0.0, 0.3), decode_centre=(0.0, 2.5))
+    drive(brain, np.full(1800, 0.25), np.zeros(1800))  # 4.5 m north: y = 4.8
+    assert np.allclose(brain.position(), [0.0, 4.8], atol=0.01)
+    import pytest
+
+    from gridbot.errors import ValidationError
+
+    with pytest.raises(ValidationError, match="outside the decoding window"):
+        brain.reset(heading_deg=0.0, position=(0.0, 0.3), decode_centre=(0.0, 9.0))

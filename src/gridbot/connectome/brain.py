@@ -96,9 +96,14 @@ class Brain:
         return self.recruitment.types
 
     # ---- episode ---------------------------------------------------------------------
-    def reset(self, heading_deg: float = 90.0, position=(0.0, 0.0)) -> None:
+    def reset(self, heading_deg: float = 90.0, position=(0.0, 0.0), decode_centre=None) -> None:
         """A fresh brain (initial state, no learned synapses) calibrated to the start
-        pose: one calibration tick lights the HDC cell, the GC discs and the token."""
+        pose: one calibration tick lights the HDC cell, the GC discs and the token.
+
+        ``decode_centre``: centre of the window (``unique_range()`` wide per axis) over
+        which :meth:`position` decodes the GC code; default the start position. Give the
+        world's centre when the start is off-centre (the default maze spans y 0..5 m).
+        """
         conn, sim = self.conn, self.sim
         sim.set_state(copy.deepcopy(self._initial))
         self._ext[:] = 0.0  # the ports are not part of the state: no drive leaks in
@@ -106,7 +111,14 @@ class Brain:
         self.motor_trace[:] = 0.0
         self.recruitment = self._new_log()
         x, y = (float(position[0]), float(position[1]))
-        self.centre = (x, y)
+        c = (x, y) if decode_centre is None else decode_centre
+        self.centre = (float(c[0]), float(c[1]))
+        half = conn.unique_range() / 2
+        if abs(x - self.centre[0]) >= half or abs(y - self.centre[1]) >= half:
+            raise ValidationError(
+                f"Brain.reset: start {position} is outside the decoding window of "
+                f"{2 * half} m around decode_centre {self.centre}; move the centre"
+            )
         deg = conn.deg_per_hdc
         h = float(heading_deg) / deg
         c = math.floor(h + 0.5)  # r in [-0.5, 0.5): no counter at threshold
