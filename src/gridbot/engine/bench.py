@@ -92,8 +92,12 @@ def run(n_ticks: int = 20_000, chunk: int = 500, seed: int = 0) -> dict:
     from gridbot.engine.numba_backend import tick_kernel
 
     hits_before = sum(tick_kernel.stats.cache_hits.values())
+    compiled_before = bool(tick_kernel.overloads)
     nb = _time_backend("numba", n_ticks, chunk, seed)
-    cache = "hit" if sum(tick_kernel.stats.cache_hits.values()) > hits_before else "miss"
+    if compiled_before:
+        cache = "already compiled in this process"
+    else:
+        cache = "hit" if sum(tick_kernel.stats.cache_hits.values()) > hits_before else "miss"
     npb = _time_backend("numpy", n_ticks, chunk, seed)
     same = all(np.array_equal(getattr(nb["state"], k), getattr(npb["state"], k))
                for k in ("v", "W", "x", "exists", "hist"))  # fmt: skip
@@ -102,7 +106,7 @@ def run(n_ticks: int = 20_000, chunk: int = 500, seed: int = 0) -> dict:
         "numba_us_per_tick": round(nb["us_per_tick"], 2),
         "numpy_backend_us_per_tick": round(npb["backend_us_per_tick"], 2),
         "numba_backend_us_per_tick": round(nb["backend_us_per_tick"], 2),
-        "numba_compile_s": round(nb["first_step_s"], 3),
+        "numba_compile_s": round(nb["first_step_s"], 4),
         "numba_cache": cache,
         "numba_cache_dir": os.environ.get("NUMBA_CACHE_DIR", "(numba default: __pycache__)"),
         "ticks_timed_per_backend": nb["ticks_timed"],  # half steps, half backend ticks
