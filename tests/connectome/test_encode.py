@@ -37,14 +37,14 @@ def test_colour_needs_a_valid_ray(conn):
 def test_odometry_clips_and_counts(conn):
     enc = Encoder(conn)
     d, rot = enc.odometry(0.1, np.deg2rad(50.0))
-    assert np.isclose(d, 0.001) and np.allclose(rot, [-0.5, 0.5])
-    d, _ = enc.odometry(1.0, 0.0)  # 1 m/s: the speed cell counts 0.3 m/s
-    assert d == conn.config.odometry.distance_per_spike
-    d, _ = enc.odometry(-0.2, 0.0)
-    assert d == 0.0
+    assert np.allclose(d, [0.001, -0.001]) and np.allclose(rot, [-0.5, 0.5])
+    d, _ = enc.odometry(1.0, 0.0)  # 1 m/s: the speed cells count 0.3 m/s
+    assert d[0] == conn.config.odometry.distance_per_spike
+    d, _ = enc.odometry(-0.2, 0.0)  # backwards is counted by the backward cell
+    assert np.allclose(d, [-0.002, 0.002])
     st = enc.stats
     assert (st.speed_clipped, st.speed_negative, st.ticks) == (1, 1, 3)
-    assert np.isclose(st.lost_distance, 0.007 + 0.002)
+    assert np.isclose(st.lost_distance, 0.007)
     with pytest.raises(ValidationError, match="finite"):
         enc.odometry(np.nan, 0.0)
 

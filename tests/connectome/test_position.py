@@ -93,3 +93,20 @@ def test_decode_window_follows_decode_centre(brain, drive):
 
     with pytest.raises(ValidationError, match="outside the decoding window"):
         brain.reset(heading_deg=0.0, position=(0.0, 0.3), decode_centre=(0.0, 9.0))
+
+
+def test_zero_mean_speed_noise_does_not_drift(brain, drive):
+    """Noisy odometry while turning in place: the signed speed pair counts backward
+    noise too, so the decoded position follows the integral of the noisy v exactly."""
+    from gridbot.seeding import derive as _derive
+
+    rng = _derive(3, "tests", "noise")
+    dt = brain.conn.config.dt
+    n = 3000
+    vs = rng.normal(0.0, 0.03, n)
+    ws = np.full(n, np.deg2rad(0.5) / dt)
+    brain.reset(heading_deg=0.0, position=(1.0, 1.0))
+    drive(brain, vs, ws)
+    truth = integrate((1.0, 1.0, 0.0), vs, ws, dt=dt)[-1, :2]
+    assert brain.stats.speed_negative > n / 3 and brain.stats.speed_clipped == 0
+    assert np.hypot(*(brain.position() - truth)) < brain.conn.config.odometry.distance_per_spike

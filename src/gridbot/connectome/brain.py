@@ -125,6 +125,8 @@ class Brain:
         r = h - c
         v = sim.voltage("rot")
         v[CCW], v[CW] = (0.5 + r) * deg, (0.5 - r - HYSTERESIS) * deg
+        delta = conn.config.odometry.distance_per_spike
+        sim.voltage("speed")[:] = (0.5 * delta, (0.5 - HYSTERESIS) * delta)
         n = conn.n_side
         inputs = {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
         inputs["hdc"][c % conn.hdc_deg.size] = 1.0

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from gridbot.connectome.grid import cell_index
-from gridbot.connectome.head_direction import CCW, CW
+from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.units import circular_diff
 
 
@@ -83,7 +83,9 @@ def position(conn, sim, centre=(0.0, 0.0)) -> np.ndarray:
     xy = combine_phases(conn, ph, centre)
     h = np.deg2rad(heading_deg(conn, sim))
     if np.isfinite(h):
-        xy += sim.voltage("speed")[0] * np.array([np.cos(h), np.sin(h)])
+        delta = conn.config.odometry.distance_per_spike
+        fwd = sim.voltage("speed")[FWD] + (delta if sim.spikes("speed")[BACK] else 0.0)
+        xy += (fwd - 0.5 * delta) * np.array([np.cos(h), np.sin(h)])
     return xy
 
 

@@ -2,9 +2,9 @@
 
 - ``scan`` (metres per ray, +inf no return, NaN invalid / vision off) -> ``sbc``;
 - ``colour`` (per ray: -1 none, 0..3 goal colour) -> ``gdc``;
-- ``odometry`` ``(v m/s, omega rad/s)`` -> ``speed`` and ``rot`` (signed, in the cells'
-  own units). What the counters cannot count (more than one spike per tick, or a negative
-  speed) is clipped and counted in :attr:`Encoder.stats`, never silently lost.
+- ``odometry`` ``(v m/s, omega rad/s)`` -> ``speed`` and ``rot`` (signed pairs, in the
+  cells' own units). What the counters cannot count (more than one spike per tick) is
+  clipped and counted in :attr:`Encoder.stats`, never silently lost.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ class EncoderStats:
 
     ticks: int = 0
     speed_clipped: int = 0
-    speed_negative: int = 0
+    speed_negative: int = 0  # ticks with v < 0 (counted by the backward cell, not lost)
     omega_clipped: int = 0
     lost_distance: float = 0.0  # metres the speed cell could not count
     lost_turn_deg: float = 0.0  # degrees the rotation cells could not count
@@ -92,8 +92,9 @@ class Encoder:
         out[c[ok].astype(np.int64)] = 1.0
         return out
 
-    def odometry(self, v: float, omega: float) -> tuple[float, np.ndarray]:
-        """``(speed current, rot currents [CW, CCW])``, clipped to one spike per tick."""
+    def odometry(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(speed currents [FWD, BACK], rot currents [CW, CCW])``, clipped to one spike
+        per tick."""
         st = self.stats
         st.ticks += 1
         if not (math.isfinite(v) and math.isfinite(omega)):
@@ -103,16 +104,14 @@ class Encoder:
         d = v * self.dt
         if d < 0:
             st.speed_negative += 1
-            st.lost_distance += -d
-            d = 0.0
-        elif d > self.delta:
+        if abs(d) > self.delta:
             st.speed_clipped += 1
-            st.lost_distance += d - self.delta
-            d = self.delta
+            st.lost_distance += abs(d) - self.delta
+            d = math.copysign(self.delta, d)
         turn = math.degrees(omega) * self.dt
         if abs(turn) > self.deg_per_spike:
             st.omega_clipped += 1
             clipped = math.copysign(self.deg_per_spike, turn)
             st.lost_turn_deg += abs(turn - clipped)
             turn = clipped
-        return d, np.array([-turn, turn])
+        return np.array([d, -d]), np.array([-turn, turn])

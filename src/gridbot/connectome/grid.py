@@ -2,7 +2,8 @@
 
 - ``gc_vx`` (2 per layer: E, W) and ``gc_vy`` (N, S): signed counters in units of one
   cell width. Input: ``speed (d0) x HDC[h] (d0)`` trees with weights ``max(±cos h, 0)``
-  (``sin`` for y) times ``distance_per_spike / cell_width``; the positive part excites one
+  (``sin`` for y) times ``distance_per_spike / cell_width``, one tree per (speed cell,
+  heading), a backward spike with the opposite sign; the positive part excites one
   partner and inhibits the other, and each spike gives its partner one threshold back next
   tick, so the pair is an exact signed counter (see ``head_direction``).
 - Taking turns: an x spike inhibits the layer's y pair by ``turn_inhibition`` (d0) and
@@ -66,9 +67,11 @@ def add_grid(net: Network, cfg: ConnectomeConfig) -> list[str]:
         name = f"gc_v{axis}"
         net.add(counter(name, 2 * L, dt))
         exc, inh = _drive(cfg, axis)
-        a_idx = np.zeros((n_hd, 2 * L), np.int64)
-        for sign, w in (("exc", exc), ("inh", inh)):
-            net.add(Multiply(f"{name}_{sign}", name, "speed", a_idx, "hdc", np.arange(n_hd),
+        # trees 0..n_hd-1: forward speed spikes; n_hd..2 n_hd-1: backward (signs swapped)
+        a_idx = np.repeat(np.array([0, 1]), n_hd)[:, None] * np.ones((1, 2 * L), np.int64)
+        b_idx = np.tile(np.arange(n_hd), 2)
+        for sign, w in (("exc", np.vstack([exc, inh])), ("inh", np.vstack([inh, exc]))):
+            net.add(Multiply(f"{name}_{sign}", name, "speed", a_idx, "hdc", b_idx,
                              a_weight=w, sign=sign))  # fmt: skip
         net.add(Projection(f"{name}_partner", name, name, partner, delay=1))
     turns = np.kron(np.eye(L), np.ones((2, 2))) * g.turn_inhibition

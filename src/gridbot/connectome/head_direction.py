@@ -1,6 +1,7 @@
 """Odometry counters (speed, CW/CCW rotation) and the head-direction ring (HDC).
 
-- ``speed`` (1): counter, one spike per ``distance_per_spike`` metres.
+- ``speed`` (2: index 0 = forward, 1 = backward): a signed counter pair (below), one
+  spike per ``distance_per_spike`` metres, so zero-mean odometry noise does not drift.
 - ``rot`` (2: index 0 = CW, 1 = CCW): a *signed* counter built from two counters. The
   encoder gives CCW the signed turn ``+dθ`` and CW ``-dθ`` (degrees); each spike gives its
   partner one threshold back next tick, so ``v_CW + v_CCW`` stays one threshold, both never
@@ -19,12 +20,16 @@ from gridbot.connectome.units import counter, identity, threshold_unit
 from gridbot.engine import Multiply, Network, Projection
 
 CW, CCW = 0, 1
+FWD, BACK = 0, 1
 
 
 def add_odometry(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt = cfg.dt
     deg = 360.0 / cfg.head_direction.n_cells
-    net.add(counter("speed", 1, dt, threshold=cfg.odometry.distance_per_spike, input_port=True))
+    delta = cfg.odometry.distance_per_spike
+    net.add(counter("speed", 2, dt, threshold=delta, input_port=True))
+    net.add(Projection("speed_partner", "speed", "speed", np.array([[0.0, delta], [delta, 0.0]]),
+                       delay=1))  # fmt: skip
     net.add(counter("rot", 2, dt, threshold=deg, input_port=True))
     net.add(Projection("rot_partner", "rot", "rot", np.array([[0.0, deg], [deg, 0.0]]),
                        delay=1))  # fmt: skip
