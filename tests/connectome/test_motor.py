@@ -19,7 +19,7 @@ def test_every_heading_and_direction(brain):
             for _ in range(2):  # without drive the SDC lets go at once
                 brain.step(BLIND, NONE, (0.0, 0.0), zero, 0.0)
             assert not brain.spikes("sdc").any()
-            brain.motor_trace[:] = 0.0
+            brain.motor_trace = np.zeros(3)
             drive = 1.5 * np.eye(sdc_deg.size)[s]  # the decision module's one-hot drive
             for _ in range(40):
                 v, w = brain.step(BLIND, NONE, (0.0, 0.0), drive, 0.0)

@@ -72,7 +72,7 @@ class Brain:
         cfg = self.conn.config
         self._initial = self.sim.get_state()
         self._decay = math.exp(-cfg.dt / cfg.motor.tau_readout) if cfg.motor.tau_readout else 0
-        self.motor_trace = np.zeros(3)  # LMC, AMC CW, AMC CCW
+        self._mt = [0.0, 0.0, 0.0]  # readout traces of LMC, AMC CW, AMC CCW
         self.recruitment = self._new_log()
         self.centre = (0.0, 0.0)
         self._token_prev = -1
@@ -83,6 +83,11 @@ class Brain:
         self._spiked = b.spiked
         deg_max = 360.0 / cfg.head_direction.n_cells
         self._omega_max = min(cfg.motor.max_omega, math.radians(deg_max) / cfg.dt)
+        self._v_max = cfg.motor.max_v
+        self._gain = ((1.0 - self._decay) * cfg.motor.kv, (1.0 - self._decay) * cfg.motor.komega)
+        self._i_relay0, self._i_relay1 = self._sl["relay0"].start, self._sl["relay1"].start
+        self._i_lmc = self._sl["lmc"].start
+        self._i_cw, self._i_ccw = self._sl["amc"].start + AMC_CW, self._sl["amc"].start + AMC_CCW
         self.n_sdc = cfg.step.n_directions
         self._ready = False
 
@@ -108,7 +113,7 @@ class Brain:
         sim.set_state(copy.deepcopy(self._initial))
         self._ext[:] = 0.0  # the ports are not part of the state: no drive leaks in
         self.encoder.reset()
-        self.motor_trace[:] = 0.0
+        self._mt = [0.0, 0.0, 0.0]
         self.recruitment = self._new_log()
         x, y = (float(position[0]), float(position[1]))
         c = (x, y) if decode_centre is None else decode_centre
@@ -197,8 +202,8 @@ class Brain:
                                                 recruit_drive))  # fmt: skip
 
     def _after_tick(self) -> None:
-        sp, sl = self._spiked, self._sl
-        r0, r1 = sp[sl["relay0"].start], sp[sl["relay1"].start]
+        sp = self._spiked
+        r0, r1 = sp[self._i_relay0], sp[self._i_relay1]
         if r0 or r1:
             if self._token_prev >= 0:
                 kind = 0 if r0 else 1
@@ -206,21 +211,28 @@ class Brain:
                 self.recruitment.types[self._token_prev] = kind
             else:
                 self.recruitment.exhausted += 1
-        tok = sp[sl["token"]]
+        tok = sp[self._sl["token"]]
         k = int(tok.argmax())
         self._token_prev = k if tok[k] else -1
-        a0, m = sl["amc"].start, self.motor_trace
-        m *= self._decay
-        m[0] += sp[sl["lmc"].start]
-        m[1] += sp[a0 + AMC_CW]
-        m[2] += sp[a0 + AMC_CCW]
+        d, m = self._decay, self._mt
+        m[0] = m[0] * d + (1.0 if sp[self._i_lmc] else 0.0)
+        m[1] = m[1] * d + (1.0 if sp[self._i_cw] else 0.0)
+        m[2] = m[2] * d + (1.0 if sp[self._i_ccw] else 0.0)
+
+    @property
+    def motor_trace(self) -> np.ndarray:
+        """The readout traces (LMC, AMC CW, AMC CCW), a copy; assign to replace them."""
+        return np.array(self._mt)
+
+    @motor_trace.setter
+    def motor_trace(self, value) -> None:
+        self._mt = [float(x) for x in np.asarray(value, float).reshape(3)]
 
     def command(self) -> tuple[float, float]:
         """The linear motor readout of the smoothed LMC / AMC activity, clipped."""
-        m = self.conn.config.motor
-        x = self.motor_trace * (1.0 - self._decay)
-        v = min(max(m.kv * x[0], 0.0), m.max_v)
-        w = m.komega * (x[2] - x[1])
+        m, g = self._mt, self._gain
+        v = min(max(g[0] * m[0], 0.0), self._v_max)
+        w = g[1] * (m[2] - m[1])
         return v, max(-self._omega_max, min(self._omega_max, w))
 
     # ---- reading ---------------------------------------------------------------------
@@ -242,7 +254,7 @@ class Brain:
         return self.encoder.stats
 
     def get_state(self) -> BrainState:
-        return BrainState(self.sim.get_state(), self.motor_trace.copy(),
+        return BrainState(self.sim.get_state(), self.motor_trace,
                           copy.deepcopy(self.encoder.stats), copy.deepcopy(self.recruitment),
                           self._token_prev, self.centre)  # fmt: skip
 
@@ -255,7 +267,7 @@ class Brain:
             "events": [list(map(int, e)) for e in self.recruitment.events],
             "exhausted": self.recruitment.exhausted,
             "stats": self.encoder.stats.as_dict(),
-            "motor_trace": self.motor_trace.tolist(),
+            "motor_trace": list(self._mt),
             "centre": list(self.centre),
             "token_prev": self._token_prev,
         }
@@ -277,14 +289,14 @@ class Brain:
             log.types[pc] = kind
         self.recruitment = log
         self.encoder.stats = EncoderStats(**extra["stats"])
-        self.motor_trace[:] = extra["motor_trace"]
+        self.motor_trace = extra["motor_trace"]
         self.centre = tuple(extra["centre"])
         self._token_prev = int(extra["token_prev"])
         self._ready = True
 
     def set_state(self, state: BrainState) -> None:
         self.sim.set_state(state.sim)
-        self.motor_trace[:] = state.motor_trace
+        self.motor_trace = state.motor_trace
         self.encoder.stats = copy.deepcopy(state.stats)
         self.recruitment = copy.deepcopy(state.recruitment)
         self._token_prev = state.token_prev
