@@ -15,7 +15,7 @@ POSITIONS: dict[str, tuple[float, float]] = {
     "bcv": (4, 3), "bc": (8, 3), "relay0": (5, 1.5), "relay1": (5, 0.2), "relay": (6, 0.9),
     "token": (7, 0.2), "tonic": (5.4, 8.6), "pc": (6.5, 6.6), "gdc": (0, 1), "goal_vis": (2, 1),
     "goalc": (8, 1.5), "sdc": (10, 3), "hd8": (10, 9), "hd36": (10, 7.5), "lmc": (12, 8),
-    "amc": (12, 5),
+    "amc": (12, 5), "sdc_race": (10, 1.2), "sdc_clock": (12, 2.3),
 }  # fmt: skip
 
 STYLE = {
