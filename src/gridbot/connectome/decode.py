@@ -8,11 +8,17 @@ the *learned* weights, the same arrays the simulator steps (RatInABox's
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from gridbot.connectome.grid import cell_index
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.units import circular_diff
+
+if TYPE_CHECKING:
+    from gridbot.connectome.connectome import Connectome
+    from gridbot.engine import Simulator
 
 
 def _circ_centre(idx: np.ndarray, n: int) -> float:
@@ -20,7 +26,7 @@ def _circ_centre(idx: np.ndarray, n: int) -> float:
     return float(np.angle(np.exp(1j * ang).mean()) * n / (2 * np.pi)) % n
 
 
-def heading_deg(conn, sim) -> float:
+def heading_deg(conn: Connectome, sim: Simulator) -> float:
     """Decoded heading (degrees in [0, 360)): active HDC cell + the rotation cells'
     sub-degree charge; NaN when no HDC cell fires."""
     active = np.flatnonzero(sim.spikes("hdc"))
@@ -33,7 +39,7 @@ def heading_deg(conn, sim) -> float:
     return float((cell + ccw - 0.5 * deg) % 360.0)
 
 
-def grid_phases(conn, sim) -> np.ndarray:
+def grid_phases(conn: Connectome, sim: Simulator) -> np.ndarray:
     """``(L, 2)`` continuous bump position of each GC layer, in cells (mod n_side)."""
     n, L = conn.n_side, len(conn.gc_layers)
     vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
@@ -54,7 +60,7 @@ def grid_phases(conn, sim) -> np.ndarray:
     return out
 
 
-def combine_phases(conn, phases: np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
+def combine_phases(conn: Connectome, phases: np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
     """Position (m) from per-layer phases: the finest layer's reading, unwrapped by the
     candidate that best agrees with the coarser layers, searched over the unique range
     centred on ``centre``."""
@@ -74,7 +80,7 @@ def combine_phases(conn, phases: np.ndarray, centre=(0.0, 0.0)) -> np.ndarray:
     return out
 
 
-def position(conn, sim, centre=(0.0, 0.0)) -> np.ndarray:
+def position(conn: Connectome, sim: Simulator, centre=(0.0, 0.0)) -> np.ndarray:
     """Decoded ``(x, y)`` in metres (plus the speed cell's uncounted charge along the
     decoded heading)."""
     ph = grid_phases(conn, sim)
@@ -89,7 +95,7 @@ def position(conn, sim, centre=(0.0, 0.0)) -> np.ndarray:
     return xy
 
 
-def gc_pattern(conn, positions: np.ndarray) -> list[np.ndarray]:
+def gc_pattern(conn: Connectome, positions: np.ndarray) -> list[np.ndarray]:
     """Per layer, the ``(k, n²)`` 0/1 GC activity the network holds at ``positions``."""
     pos = np.atleast_2d(np.asarray(positions, float))
     n = conn.n_side
@@ -104,7 +110,7 @@ def gc_pattern(conn, positions: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def pc_current(conn, sim, positions: np.ndarray, cells=None) -> np.ndarray:
+def pc_current(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=None) -> np.ndarray:
     """``(k, n_pc)`` GC -> PC current at ``positions`` from the learned weights (only the
     PC columns ``cells`` if given)."""
     cols = slice(None) if cells is None else np.asarray(cells)
@@ -115,11 +121,11 @@ def pc_current(conn, sim, positions: np.ndarray, cells=None) -> np.ndarray:
     return cur
 
 
-def pc_firing(conn, sim, positions: np.ndarray, cells=None) -> np.ndarray:
+def pc_firing(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=None) -> np.ndarray:
     return pc_current(conn, sim, positions, cells) >= conn.config.place.threshold
 
 
-def pc_types(conn, sim) -> np.ndarray:
+def pc_types(conn: Connectome, sim: Simulator) -> np.ndarray:
     """Per PC: -1 not recruited, 0 PC0 (border), 1 PC1 (general)."""
     out = np.full(conn.config.place.n_cells, -1)
     has = np.zeros(out.size, dtype=bool)
@@ -130,22 +136,24 @@ def pc_types(conn, sim) -> np.ndarray:
     return out
 
 
-def _recall(conn, sim, positions, proj: str, threshold: float) -> np.ndarray:
+def _recall(conn: Connectome, sim: Simulator, positions, proj: str, threshold: float) -> np.ndarray:
     fire = pc_firing(conn, sim, positions).astype(float)
     return fire @ sim.weights(proj) >= threshold
 
 
-def bc_recall(conn, sim, positions: np.ndarray) -> np.ndarray:
+def bc_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
     """``(k, n_bc)``: which BC fire from PC input alone (vision off) at ``positions``."""
     return _recall(conn, sim, positions, "pc_bc", conn.config.border.threshold)
 
 
-def goal_recall(conn, sim, positions: np.ndarray) -> np.ndarray:
+def goal_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
     """``(k, n_goal)``: which GoalC fire from PC input alone at ``positions``."""
     return _recall(conn, sim, positions, "pc_goalc", conn.config.goal.threshold)
 
 
-def place_fields(conn, sim, xs: np.ndarray, ys: np.ndarray) -> dict[str, np.ndarray]:
+def place_fields(
+    conn: Connectome, sim: Simulator, xs: np.ndarray, ys: np.ndarray
+) -> dict[str, np.ndarray]:
     """Fields of the recruited PCs on the grid ``xs x ys``: ``pc`` (indices), ``type``,
     ``area`` (m²), ``centre`` (m), ``blobs`` (connected components, 8-neighbourhood)."""
     from scipy import ndimage

@@ -11,10 +11,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gridbot.errors import ValidationError
+
+if TYPE_CHECKING:
+    from gridbot.connectome.connectome import Connectome
 
 
 @dataclass
@@ -40,7 +44,7 @@ class Encoder:
     ``n_rays`` rays evenly from ``-fov/2`` to ``+fov/2``.
     """
 
-    def __init__(self, connectome, n_rays: int = 64, ray_angles_deg=None) -> None:
+    def __init__(self, connectome: Connectome, n_rays: int = 64, ray_angles_deg=None) -> None:
         self.conn = connectome
         cfg = connectome.config
         s = cfg.sensory
