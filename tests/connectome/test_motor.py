@@ -3,6 +3,7 @@
 import numpy as np
 
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
+from gridbot.seeding import derive
 
 BLIND = np.full(64, np.nan)
 NONE = np.full(64, -1)
@@ -60,7 +61,7 @@ def _winner_after(brain, drive, ticks, scan=BLIND):
 
 
 def test_wta_highest_unblocked_drive_wins(brain):
-    rng = np.random.default_rng(5)
+    rng = derive(5, "tests", "wta")
     for _ in range(20):  # ranked drives 0.05 apart, the decision module's graded form
         order = rng.permutation(8)
         drive = np.zeros(8)
