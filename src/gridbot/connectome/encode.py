@@ -55,6 +55,9 @@ class Encoder:
         self._offset = np.clip(off, -s.half_fov, s.half_fov) + s.half_fov
         self._in_fov = np.abs(off) <= s.half_fov
         self._edges = np.asarray(s.band_edges, dtype=float)
+        self._search = self._edges.copy()  # range_max itself belongs to the last band
+        self._search[-1] = np.nextafter(self._edges[-1], np.inf)
+        self._n_bands = s.n_bands
         self.n_sbc = s.n_bands * s.n_offsets
         self.n_offsets = s.n_offsets
         self.n_colours = cfg.goal.n_colours
@@ -77,12 +80,11 @@ class Encoder:
         """SBC currents: 1 for every (band, offset) bin holding a scan point."""
         r = np.asarray(scan, dtype=float)
         self._check(r, "scan")
+        # 0: below range, 1..n_bands: in band - 1, n_bands + 1: above range, inf or NaN
+        b = np.searchsorted(self._search, r, side="right")
+        ok = (b >= 1) & (b <= self._n_bands) & self._in_fov
         out = np.zeros(self.n_sbc)
-        ok = np.isfinite(r) & (r >= self._edges[0]) & (r <= self._edges[-1]) & self._in_fov
-        if ok.any():
-            band = np.minimum(np.searchsorted(self._edges, r[ok], side="right") - 1,
-                              len(self._edges) - 2)  # fmt: skip
-            out[band * self.n_offsets + self._offset[ok]] = 1.0
+        out[((b - 1) * self.n_offsets + self._offset)[ok]] = 1.0
         return out
 
     def colour(self, colour: np.ndarray, scan: np.ndarray | None = None) -> np.ndarray:
