@@ -75,3 +75,42 @@ def wiring_diagram(connectome, ax=None):
     ax.set_axis_off()
     ax.set_title(f"Gridbot connectome: {net.n_neurons} neurons (↻ = self/recurrent)")
     return ax
+
+
+def place_fields(connectome, sim, xs: np.ndarray, ys: np.ndarray, ax=None):
+    """Every recruited PC's field on the grid ``xs x ys`` (PC0 red, PC1 blue), computed
+    from the learned GC -> PC weights (paper Fig. 3B)."""
+    import matplotlib.pyplot as plt
+
+    from gridbot.connectome import decode
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    types = decode.pc_types(connectome, sim)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    pts = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    for kind, colour, label in ((0, "tab:red", "PC0"), (1, "tab:blue", "PC1")):
+        pcs = np.flatnonzero(types == kind)
+        if pcs.size == 0:
+            continue
+        fire = decode.pc_firing(connectome, sim, pts, pcs).any(axis=1)
+        ax.scatter(pts[fire, 0], pts[fire, 1], s=1, c=colour, label=f"{label} ({pcs.size})")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="upper right", fontsize=8, markerscale=6)
+    return ax
+
+
+def border_map(positions: np.ndarray, fired: np.ndarray, direction: int, deg: float,
+               ax=None, colour: str = "tab:red", label: str = ""):  # fmt: skip
+    """Positions where border cell ``direction`` fired (``fired``: (T, n_bc) bool)."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    on = fired[:, direction]
+    ax.scatter(positions[on, 0], positions[on, 1], s=2, c=colour,
+               label=label or f"BC {deg:.0f}°")  # fmt: skip
+    ax.set_aspect("equal")
+    return ax
