@@ -57,3 +57,29 @@ def test_yaml_round_trip(tmp_path):
     assert conn.network.populations["pc"].size == 50
     with pytest.raises(ValidationError, match="no such file"):
         ConnectomeConfig.from_yaml(tmp_path / "missing.yaml")
+
+
+@pytest.mark.parametrize(
+    "data",
+    [
+        {"head_direction": {"n_cells": 180}},
+        {"grid": {"spacings": [0.3, 0.5, 0.7, 1.1]}},
+        {"sensory": {"fov_deg": 90, "band_edges": [0.1, 0.5, 4.0]}, "border": {"n_directions": 24},
+         "step": {"n_directions": 12}, "motor": {"n_fine": 24}},
+    ],
+)  # fmt: skip
+def test_other_sizes_build_and_integrate(data):
+    import numpy as np
+
+    from gridbot.connectome import Brain
+    from gridbot.connectome.synthetic import integrate, segments_odometry
+
+    brain = Brain(Connectome(data), backend="numba")
+    brain.reset(33.0, (1.0, 1.0))
+    vs, ws = segments_odometry([(37, 1.0), (-100, 0.7)], v=0.2, turn_deg_per_tick=0.5)
+    blind, none = np.full(64, np.nan), np.full(64, -1)
+    for v, w in zip(vs, ws, strict=True):
+        brain.step(blind, none, (v, w), np.zeros(brain.n_sdc), 0.0)
+    truth = integrate((1.0, 1.0, 33.0), vs, ws)[-1]
+    assert abs((brain.heading_deg() - truth[2] + 180) % 360 - 180) < 1e-6
+    assert np.hypot(*(brain.position() - truth[:2])) < 0.01
