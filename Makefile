@@ -6,6 +6,8 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
+# one core: idle OpenBLAS threads would spin on the second core and skew timings
+export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: run test lint format bench clean
 

@@ -71,7 +71,8 @@ class OdometryNoise:
     def __post_init__(self) -> None:
         if self.kind not in ("none", "gaussian", "systematic"):
             raise ValidationError(
-                f"OdometryNoise.kind: must be 'none', 'gaussian' or 'systematic' (got {self.kind!r})"
+                "OdometryNoise.kind: must be 'none', 'gaussian' or 'systematic' "
+                f"(got {self.kind!r})"
             )
 
     def model(self):

@@ -84,7 +84,8 @@ def _markdown(rep: dict) -> str:
         f"max {rep['heading_error_deg']['max']:.2f}°",
         f"- position error: final {rep['position_error_m']['final']:.3f} m, "
         f"max {rep['position_error_m']['max']:.3f} m",
-        f"- {rep['robot_seconds'] / 60:.1f} robot-minutes in {rep['wall_seconds']:.1f} s of wall time "
+        f"- {rep['robot_seconds'] / 60:.1f} robot-minutes in "
+        f"{rep['wall_seconds']:.1f} s of wall time "
         f"({rep['real_time_factor']:.0f}× real time)",
         "",
         "Figures: " + ", ".join(f"`figures/{n}`" for n in FIGURES),

@@ -223,7 +223,8 @@ class Run:
         pc0, pc1 = self.agent.pc_counts()
         c = sum(self.counters.collisions.values())
         line = (
-            f"[{stage.name:>11}] robot {robot_s / 60:6.1f}/{self.total_ticks * self.dt / 60:.1f} min"
+            f"[{stage.name:>11}] robot {robot_s / 60:6.1f}/"
+            f"{self.total_ticks * self.dt / 60:.1f} min"
             f"  RTF {rtf:5.0f}x  PC0 {pc0:3d}  PC1 {pc1:3d}  collisions {c}"
         )
         end = "\r" if sys.stdout.isatty() else "\n"
