@@ -69,7 +69,7 @@ CASES = {
     ),
     "too_large": (
         START + BOX.replace("[3, 0], name: south", "[13, 0], name: south"),
-        r"walls: the world is 13\.\d+ m x 2\.\d+ m, larger than max_extent = 11\.0 m",
+        r"walls: the world is 13\.\d+ m x 2\.\d+ m, larger than max_extent = 7\.0 m",
     ),
     "not_a_mapping": ("- just\n- a list\n", r"a world file must be a YAML mapping"),
     "invalid_yaml": ("walls: [unclosed\n", r"not valid YAML"),

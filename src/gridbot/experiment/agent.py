@@ -38,6 +38,7 @@ class Agent:
             maze, seed=derive_int(seed, "world"), odometry=protocol.odometry.model()
         )
         self.conn = Connectome(connectome_config)
+        maze.check_extent(self.conn.unique_range())  # the grid code must be unique over it
         cfg = self.conn.config
         self.brain = Brain(
             self.conn,
@@ -72,7 +73,12 @@ class Agent:
     def start(self) -> None:
         self.base.reset()
         s = self.maze.start
-        self.brain.reset(heading_deg=math.degrees(s.heading), position=(s.x, s.y))
+        xmin, ymin, xmax, ymax = self.maze.bounds()
+        self.brain.reset(
+            heading_deg=math.degrees(s.heading),
+            position=(s.x, s.y),
+            decode_centre=((xmin + xmax) / 2, (ymin + ymax) / 2),
+        )
 
     def enter_stage(self, stage: Stage) -> None:
         """Build this stage's fault wrappers around the world (stateless; idempotent)."""

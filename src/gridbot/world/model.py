@@ -37,8 +37,9 @@ GOAL_RGBA: dict[str, tuple[float, float, float, float]] = {
     "yellow": (0.95, 0.85, 0.1, 1.0),
 }
 
-#: The grid code's unique range (m): no world may be larger than this by default.
-DEFAULT_MAX_EXTENT = 11.0
+#: The grid code's unique range (m) with the default GC spacings 0.25 / 0.7 / 1.0 m
+#: (``Connectome().unique_range()``): no world may be larger than this by default.
+DEFAULT_MAX_EXTENT = 7.0
 
 
 def _fail(where: str, fieldname: str, problem: str) -> WorldError:
