@@ -1,0 +1,77 @@
+"""`gridbot run` end to end on a tiny protocol: every file of a run folder is written."""
+
+import json
+
+import pytest
+import yaml
+
+from gridbot.cli import main
+from gridbot.experiment.report import FIGURES
+
+TINY = {
+    "protocol": {
+        "stages": [
+            {"name": "wall_follow", "seconds": 6, "strategy": "wall_follow"},
+            {"name": "explore", "seconds": 4, "strategy": "explore"},
+            {"name": "blind", "seconds": 4, "strategy": "blind", "vision": False},
+        ],
+        "checkpoint_every_s": 5,
+        "weight_snapshot_every_s": 5,
+        "progress_every_s": 5,
+    }
+}
+
+
+def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(TINY))
+    out = tmp_path / "run"
+    assert main(["run", "--config", str(cfg), "--out", str(out), "--seed", "2"]) == 0
+    printed = capsys.readouterr().out
+    assert "[wall_follow]" in printed and "RTF" in printed  # progress lines per stage
+    for name in ("config.yaml", "world.yaml", "recording.h5", "checkpoint.pkl", "report.md"):
+        assert (out / name).stat().st_size > 0, name
+    rep = json.loads((out / "report.json").read_text())
+    for key in (
+        "seed",
+        "stages",
+        "pc0",
+        "pc1",
+        "pc_unused",
+        "collisions",
+        "coverage",
+        "map_precision",
+        "map_recall",
+        "blind_bc_agreement",
+        "goal_recall",
+        "heading_error_deg",
+        "position_error_m",
+        "real_time_factor",
+        "wall_seconds",
+    ):
+        assert key in rep, key
+    assert rep["seed"] == 2
+    assert [s["seconds"] for s in rep["stages"]] == [6, 4, 4]
+    assert rep["pc0"] + rep["pc1"] + rep["pc_unused"] == 500
+    for fig in FIGURES:
+        assert (out / "figures" / fig).stat().st_size > 10_000, fig
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("protocl: {}\n", "did you mean 'protocol'"),
+        ("protocol: {stages: [{name: a, seconds: 1, strategy: fly}]}\n", "strategy must be one"),
+        ("connectome: {place: {n_cels: 3}}\n", "did you mean 'n_cells'"),
+    ],
+)
+def test_bad_config_is_a_clear_error(tmp_path, capsys, text, message):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(text)
+    assert main(["run", "--config", str(cfg), "--out", str(tmp_path / "x")]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_resume_of_a_folder_without_checkpoint(tmp_path, capsys):
+    assert main(["run", "--resume", str(tmp_path)]) == 2
+    assert "no checkpoint.pkl" in capsys.readouterr().err
