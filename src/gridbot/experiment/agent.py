@@ -219,11 +219,29 @@ class Agent:
     def goal_cells_at(self, points: np.ndarray) -> np.ndarray:
         return decode.goal_recall(self.conn, self.sim, points)
 
-    def place_field_summary(self):
-        """centres (k,2), radii (k,), types (k,), recruit ticks (k,) of recruited PCs."""
-        xmin, ymin, xmax, ymax = self.maze.bounds()
-        xs = np.arange(xmin, xmax, 0.025)
-        ys = np.arange(ymin, ymax, 0.025)
-        f = decode.place_fields(self.conn, self.sim, xs, ys)
-        radii = np.sqrt(f["area"] / np.pi)
-        return f["centre"], radii, f["type"], self.recruit_tick[f["pc"]]
+    def place_field_summary(self, resolution: float = 0.025):
+        """Per recruited PC: centre (k, 2) and equivalent radius (k,) of its largest field
+        blob in the reachable free space, type (k,) and recruitment tick (k,)."""
+        from scipy import ndimage
+
+        from gridbot.world import geometry
+
+        fs = geometry.free_space_mask(self.maze, resolution, 0.0)
+        gx, gy = np.meshgrid(fs.xs, fs.ys)
+        pts = np.stack([gx[fs.mask], gy[fs.mask]], axis=1)
+        pcs = np.flatnonzero(self.types >= 0)
+        fire = self.place_cells_at(pts)[:, pcs]
+        centres = np.full((pcs.size, 2), np.nan)
+        radii = np.zeros(pcs.size)
+        grid = np.zeros(fs.mask.shape, bool)
+        for j in range(pcs.size):  # analysis only, once per run
+            grid[:] = False
+            grid[fs.mask] = fire[:, j]
+            labels, n = ndimage.label(grid, structure=np.ones((3, 3)))
+            if n == 0:
+                continue
+            sizes = np.bincount(labels.ravel())[1:]
+            big = labels == 1 + int(np.argmax(sizes))
+            centres[j] = gx[big].mean(), gy[big].mean()
+            radii[j] = np.sqrt(big.sum() * resolution**2 / np.pi)
+        return centres, radii, self.types[pcs], self.recruit_tick[pcs]

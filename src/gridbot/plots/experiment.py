@@ -47,11 +47,13 @@ def plot_place_fields(maze, centres, radii, types, ax=None):
     ax = _ax(ax)
     plot_maze(maze, ax=ax, dimensions=False, start=False)
     for c, r, t in zip(centres, radii, types, strict=True):
+        if not np.isfinite(c).all():
+            continue
         colour = "red" if t == 0 else "blue"
         ax.add_patch(Circle(c, r, fill=False, lw=0.6, color=colour, alpha=0.8))
         ax.plot(*c, ".", ms=2, color=colour)
     n0, n1 = int(np.sum(types == 0)), int(np.sum(types == 1))
-    ax.set_title(f"place fields: {n0} PC0 (red), {n1} PC1 (blue)")
+    ax.set_title(f"place fields (largest blob): {n0} PC0 (red), {n1} PC1 (blue)")
     return ax
 
 
@@ -66,15 +68,17 @@ def plot_firing_map(maze, points, fired, colour, title, ax=None):
 
 
 def plot_raster(spikes_by_layer: dict[str, np.ndarray], t0: float, dt: float, ax=None):
-    """(e) a raster of every layer over a window; rows stacked layer by layer."""
+    """(e) a raster of every layer over a window; layers stacked, each at least
+    ``min_rows`` rows tall so that small layers (1-8 cells) stay visible."""
     ax = _ax(ax, (8, 7))
-    base = 0
+    base = 0.0
     ticks, labels = [], []
     for k, (name, (t, i, n)) in enumerate(spikes_by_layer.items()):
-        ax.plot(t0 + t * dt, base + i, "|", ms=1.5, color=f"C{k % 10}")
-        ticks.append(base + n / 2)
-        labels.append(name)
-        base += n
+        h = max(n, 24)
+        ax.plot(t0 + t * dt, base + (i + 0.5) * h / n, "|", ms=1.5, color=f"C{k % 10}")
+        ticks.append(base + h / 2)
+        labels.append(f"{name} ({n})")
+        base += h
         ax.axhline(base, color="0.85", lw=0.4)
     ax.set_yticks(ticks, labels, fontsize=6)
     ax.set_xlabel("robot time (s)")
