@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_inputs, random_network
+from engine_nets import random_inputs, random_network
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

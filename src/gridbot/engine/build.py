@@ -39,14 +39,19 @@ CH_W = 5  # pre neuron offset, size, delay, x offset (absolute in fbuf), pre pop
 IN_W = 3  # kind (0 projection, 1 multiply), sign (+1 / -1), id
 PROJ_W = 5  # channel, w offset (abs), n_pre, n_post, post offset
 MULT_W = 14  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
-#             (fmeta), b monotone (b_index non-decreasing), bptr off (imeta, n_b + 1 entries),
-#             single tree (m == 1), aptr off (imeta, n_a + 1), apost off (imeta): the posts
-#             whose A synapse is a neuron k are apost[aptr[k]:aptr[k+1]] (single tree only)
+#             (fmeta), n_runs (0: visit every tree), bptr off (imeta, n_runs * (n_b + 1)
+#             entries, see _tree_runs), single tree (m == 1), aptr off (imeta, n_a + 1),
+#             apost off (imeta): the posts whose A synapse is a neuron k are
+#             apost[aptr[k]:aptr[k+1]] (single tree only)
 PL_W = 8  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
 #          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per post)
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
 FPOP_W, FPL_W = 4, 3
 F_FLOOR = 0  # fmeta[0] = trace floor
+# a multiply's trees-by-B-neuron table is kept when it has at most this many entries per
+# tree and B neuron (n_runs * (n_b + 1) <= MAX_RUN_TABLE * (m + n_b + 1)); otherwise the
+# kernel reads every tree's B synapse
+MAX_RUN_TABLE = 4
 
 
 @dataclass(frozen=True)
@@ -230,6 +235,27 @@ class _Alloc:
         return off
 
 
+def _tree_runs(b_index: np.ndarray, n_b: int) -> tuple[int, np.ndarray]:
+    """Trees grouped by B neuron, for visiting only the trees of active B neurons while
+    keeping the canonical ascending tree order.
+
+    ``b_index`` is cut into its maximal non-decreasing runs (one run when it is sorted).
+    ``bptr[r * (n_b + 1) + k] .. bptr[r * (n_b + 1) + k + 1]`` are the trees of run ``r``
+    whose B synapse is neuron ``k`` (absolute tree indices, ascending). Visiting run after
+    run, and in each run the active B neurons in ascending order, visits the trees in
+    ascending order: the runs are consecutive ranges of trees, and within a run the trees
+    of neuron k precede those of any larger neuron. Returns ``(0, [0])`` (visit every
+    tree) when the table would be large (many short runs: an unsorted ``b_index``)."""
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(b_index) < 0) + 1, [b_index.size]])
+    n_runs = starts.size - 1
+    if n_runs * (n_b + 1) > MAX_RUN_TABLE * (b_index.size + n_b + 1):
+        return 0, np.zeros(1, np.int64)
+    keys = np.arange(n_b + 1)
+    bptr = [starts[r] + np.searchsorted(b_index[starts[r] : starts[r + 1]], keys)
+            for r in range(n_runs)]  # fmt: skip
+    return n_runs, np.concatenate(bptr)
+
+
 def build(network: Network) -> Built:
     """Compile ``network`` into flat arrays (see the module docstring)."""
     net = network
@@ -366,9 +392,7 @@ def build(network: Network) -> Built:
         xa0 = o_x + channels[info.channel_a].start
         ag = np.where(m.a_index >= 0, xa0 + m.a_index, o_x + X)  # -1 -> the zero slot
         bg = o_x + channels[info.channel_b].start + m.b_index
-        monotone = bool(np.all(np.diff(m.b_index) >= 0))
-        # bptr[k] .. bptr[k+1]: the trees whose B synapse is b neuron k (when monotone)
-        bptr = np.searchsorted(m.b_index, np.arange(pops[m.b_pre].size + 1)) if monotone else [0]
+        n_runs, bptr = _tree_runs(np.asarray(m.b_index, np.int64), pops[m.b_pre].size)
         single, aptr, apost = m.n_trees == 1, [0], [0]
         if single:  # inverse of a_index: posts grouped by their A neuron, ascending
             a0 = m.a_index[0]
@@ -378,7 +402,7 @@ def build(network: Network) -> Built:
             aptr = np.searchsorted(a0[posts], np.arange(pops[m.a_pre].size + 1))
         mult_rows.append((info.channel_a, info.channel_b, m.n_trees, pops[m.post].size,
                           pop_off[m.post], iput(ag), iput(bg), fput(m.a_weight),
-                          fput(m.b_weight), monotone, iput(bptr), single, iput(aptr),
+                          fput(m.b_weight), n_runs, iput(bptr), single, iput(aptr),
                           iput(apost)))  # fmt: skip
     head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
     pl_rows, fpl_rows = [], []

@@ -137,23 +137,29 @@ def _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, npost):  # pragma: no cover - 
 
 @njit(cache=True, nogil=True)
 def _multiply_events(
-    fb, ib, im, fm, o_c, ag, aw, bg, bw, npost, bptr, blst, bcnt
-):  # pragma: no cover
-    """As :func:`_multiply`, visiting only the trees of active B neurons (b_index sorted, so
-    the trees are still visited in ascending order)."""
+    fb, ib, im, fm, o_c, ag, aw, bg, bw, npost, bptr, nruns, nb1, blst, bcnt
+):  # pragma: no cover - compiled
+    """As :func:`_multiply`, visiting only the trees of active B neurons.
+
+    ``b_index`` is cut into ``nruns`` non-decreasing runs (``build._tree_runs``); the trees
+    of run r with B neuron k are ``im[bptr + r*nb1 + k] .. im[bptr + r*nb1 + k + 1]``. Runs
+    in order, and in a run the active B neurons ``ib[blst:blst+bcnt]`` in ascending order,
+    visit the trees in ascending order, the order of :func:`_multiply`."""
     any_nz = False
-    for u in range(bcnt):
-        k = ib[blst + u]
-        for j in range(im[bptr + k], im[bptr + k + 1]):
-            bval = fm[bw + j] * fb[im[bg + j]]
-            if bval != 0.0:
-                if not any_nz:
-                    any_nz = True
+    for r in range(nruns):
+        rp = bptr + r * nb1
+        for u in range(bcnt):
+            k = ib[blst + u]
+            for j in range(im[rp + k], im[rp + k + 1]):
+                bval = fm[bw + j] * fb[im[bg + j]]
+                if bval != 0.0:
+                    if not any_nz:
+                        any_nz = True
+                        for i in range(npost):
+                            fb[o_c + i] = 0.0
+                    base = j * npost
                     for i in range(npost):
-                        fb[o_c + i] = 0.0
-                base = j * npost
-                for i in range(npost):
-                    fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+                        fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
     return any_nz
 
 
@@ -320,10 +326,12 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                                  o_nzl + im[im[H_CH] + ca * CH_W + 3] - o_x, ib[o_nzc + ca],
                                  aw, fm[bw] * fb[im[bg]], im[mrow + 12], im[mrow + 13])  # fmt: skip
                     any_nz = False
-                elif im[mrow + 9]:
-                    blst = o_nzl + im[im[H_CH] + cb * CH_W + 3] - o_x
+                elif im[mrow + 9]:  # n_runs > 0: only the trees of active B neurons
+                    cbrow = im[H_CH] + cb * CH_W
+                    blst = o_nzl + im[cbrow + 3] - o_x
                     any_nz = _multiply_events(fb, ib, im, fm, o_c, ag, aw, bg, bw, size,
-                                              im[mrow + 10], blst, ib[o_nzc + cb])  # fmt: skip
+                                              im[mrow + 10], im[mrow + 9], im[cbrow + 1] + 1,
+                                              blst, ib[o_nzc + cb])  # fmt: skip
                 else:
                     any_nz = _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, size)
             if any_nz:

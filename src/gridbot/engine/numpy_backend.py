@@ -29,6 +29,10 @@ def colsum(m: np.ndarray) -> np.ndarray:
 
 
 _EMPTY = np.zeros(0, np.int64)
+# multiplies with at least this many trees read only the trees of active B neurons; below
+# it, reading every tree's B synapse is cheaper (measured: break-even near 360 trees with
+# 5 active B neurons, 1.3 us saved per 720-tree multiply)
+EVENT_MIN_TREES = 400
 
 
 @dataclass
@@ -56,6 +60,12 @@ class _Mult:
     bw: np.ndarray  # (m,)
     xa_idx: np.ndarray  # (m, n) indices into fbuf (-1 mapped to a zero slot)
     aw: np.ndarray  # (m, n)
+    # trees by B neuron (large multiplies only, else None): tob[r, k, :] are the trees of
+    # run r of b_index (build._tree_runs) whose B neuron is k, ascending, padded with the
+    # tree m, whose b weight is 0 and whose B synapse is the zero slot (so bval == 0)
+    tob: np.ndarray | None = None
+    xb_ext: np.ndarray | None = None  # xb_idx and bw with the padding tree m appended
+    bw_ext: np.ndarray | None = None
 
 
 @dataclass
@@ -121,11 +131,21 @@ class NumpyBackend:
             w = fb[woff : woff + npre * npost].reshape(npre, npost)
             projs.append((int(ch), chans[ch].x, w))
         mults = []
+        zero_slot = int(im[B.H_X]) + built.x.size  # the permanent 0 after the traces
         for q in range(len(built.multiplies)):
-            _, cb, m, npost, _, ag, bg, aw, bw = im[im[B.H_MULT] + q * B.MULT_W :][:9]
+            row = im[im[B.H_MULT] + q * B.MULT_W :][: B.MULT_W]
+            _, cb, m, npost, _, ag, bg, aw, bw, n_runs, bptr = (int(v) for v in row[:11])
             sz = m * npost
             a_idx, a_w = im[ag : ag + sz].reshape(m, npost), fm[aw : aw + sz].reshape(m, npost)
-            mults.append((int(cb), im[bg : bg + m], fm[bw : bw + m], a_idx, a_w))
+            item = [int(cb), im[bg : bg + m], fm[bw : bw + m], a_idx, a_w]
+            if n_runs and m >= EVENT_MIN_TREES:
+                nb1 = chans[cb].x.size + 1
+                ptr = im[bptr : bptr + n_runs * nb1].reshape(n_runs, nb1)
+                cnt = np.diff(ptr, axis=1)  # (n_runs, n_b) trees per run and B neuron
+                g = np.arange(cnt.max())
+                tob = np.where(g < cnt[:, :, None], ptr[:, :-1, None] + g, m)
+                item += [tob, np.append(item[1], zero_slot), np.append(item[2], 0.0)]
+            mults.append(item)
         plast = []
         ex, al = built.exists, built.allowed
         for q in range(int(im[B.H_NPL])):
@@ -272,12 +292,19 @@ class NumpyBackend:
                         else:
                             current -= c
                         continue
-                    bval = q.bw * fb.take(q.xb_idx)
-                    nz = bval.nonzero()[0]
+                    if q.tob is None:  # every tree's B synapse
+                        bval = q.bw * fb.take(q.xb_idx)
+                        nz = bval.nonzero()[0]
+                        trees = nz
+                    else:  # the trees of active B neurons, ascending (run-major order)
+                        cand = q.tob.take(nzc[q.ch_b], axis=1).ravel()
+                        bval = q.bw_ext.take(cand) * fb.take(q.xb_ext.take(cand))
+                        nz = bval.nonzero()[0]
+                        trees = cand.take(nz)
                     if nz.size == 0:
                         continue
-                    m = q.aw.take(nz, axis=0)  # (a_w * xa) * bval
-                    m *= fb.take(q.xa_idx.take(nz, axis=0))
+                    m = q.aw.take(trees, axis=0)  # (a_w * xa) * bval
+                    m *= fb.take(q.xa_idx.take(trees, axis=0))
                     m *= bval.take(nz)[:, None]
                     c = colsum(m)
                 contributed = True
