@@ -1,0 +1,75 @@
+"""Run the paper's protocol for several seeds and conditions and tabulate the reports.
+
+    .venv/bin/python scripts/paper_runs.py --out runs/paper [--quick] [--jobs 2]
+
+Conditions: noiseless odometry (seeds 1, 2, 3), Gaussian odometry noise (seed 1) and half
+of the field of view dead during the stages with vision (seed 1). Each run is a
+``gridbot run`` subprocess (one core each); the table goes to ``OUT/summary.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+NOISE_SIGMA = 0.01  # m/s and rad/s per tick
+
+CONDITIONS = [
+    ("seed1", ["--seed", "1"]),
+    ("seed2", ["--seed", "2"]),
+    ("seed3", ["--seed", "3"]),
+    ("noise", ["--seed", "1", "--odometry-noise", str(NOISE_SIGMA)]),
+    ("dead_fov", ["--seed", "1", "--dead-fov"]),
+]
+
+
+def run(out: Path, name: str, args: list[str], quick: bool) -> dict:
+    folder = out / name
+    cmd = [sys.executable, "-m", "gridbot.cli", "run", "--out", str(folder), "--no-progress"]
+    cmd += args + (["--quick"] if quick else [])
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    return json.loads((folder / "report.json").read_text())
+
+
+def row(name: str, r: dict) -> str:
+    c = r["collisions"]
+    goals = sum(r["goal_recall"].values())
+    return (
+        f"| {name} | {r['pc0']} | {r['pc1']} | {' / '.join(str(v) for v in c.values())} | "
+        f"{r['coverage']:.3f} | {r['map_precision']:.3f} / {r['map_recall']:.3f} | "
+        f"{r['blind_bc_agreement']['precision']:.3f} / {r['blind_bc_agreement']['recall']:.3f} | "
+        f"{goals}/4 | {r['heading_error_deg']['final']:.2f} | "
+        f"{r['position_error_m']['final']:.3f} / {r['position_error_m']['max']:.3f} | "
+        f"{r['wall_seconds']:.0f} s ({r['real_time_factor']:.0f}×) |"
+    )
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="runs/paper")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--only", nargs="*", help="condition names to run")
+    a = ap.parse_args()
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [c for c in CONDITIONS if not a.only or c[0] in a.only]
+    with ThreadPoolExecutor(a.jobs) as pool:
+        reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick), todo))
+    lines = [
+        "| run | PC0 | PC1 | collisions (per stage) | coverage | map P / R | blind BC P / R "
+        "| goals | heading err final (°) | position err final / max (m) | wall time |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    lines += [row(name, r) for (name, _), r in zip(todo, reports, strict=True)]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
