@@ -154,6 +154,8 @@ class BorderConfig(_Section):
     wmax: float = 1.0
     tau_pre: float = 0.0
     threshold: float = 0.5
+    #: only PC0s learn PC -> BC (paper §6.3: PC0s anchor the episodic memories)
+    pc0_anchor: bool = True
     _checks = (
         ("n_directions", {"low": 4, "integer": True}),
         ("A", PROB),
@@ -161,6 +163,12 @@ class BorderConfig(_Section):
         ("tau_pre", NONNEG),
         ("threshold", POS),
     )
+
+    def _extra(self) -> None:
+        if not isinstance(self.pc0_anchor, bool):
+            raise ConfigTypeError(
+                f"BorderConfig.pc0_anchor: must be true or false (got {self.pc0_anchor!r})"
+            )
 
 
 @dataclass(frozen=True)

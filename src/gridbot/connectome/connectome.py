@@ -65,7 +65,9 @@ class Connectome:
             Layer("sensory", tuple(add_sensory(net, cfg)), "SBC, ABC, BC"),
             Layer("place", tuple(add_place(net, cfg)), "PC pool, token chain, relays"),
         ]
-        add_border_learning(net, cfg)
+        learning = tuple(add_border_learning(net, cfg))
+        if learning:
+            layers[3] = Layer("sensory", layers[3].populations + learning, "SBC, ABC, BC")
         layers.append(Layer("goal", tuple(add_goal(net, cfg)), "GDC, GoalC"))
         layers.append(Layer("motor", tuple(add_motor(net, cfg)), "SDC, HD8/HD36, LMC, AMC"))
         self.network = net

@@ -55,8 +55,28 @@ def add_sensory(net: Network, cfg: ConnectomeConfig) -> list[str]:
     return ["sbc", "abc", "bcv", "bc"]
 
 
-def add_border_learning(net: Network, cfg: ConnectomeConfig) -> None:
-    """PC -> BC plastic synapses (call after the PC layer exists)."""
-    b = cfg.border
+def add_border_learning(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    """PC -> BC plastic synapses (call after the PC layer exists).
+
+    With ``border.pc0_anchor`` (paper §6.3: "When a PC0 was generated, it also served as
+    an anchor neuron for episodic memories") only PC0s learn borders: ``pc1_tag`` (1)
+    learns a synapse from each PC on the tick it is recruited as a PC1 (one-shot STDP,
+    driven and gated by ``relay1``), so afterwards it fires whenever a PC1 fires; the
+    learning gate ``bc_gate`` (n_bc) = ``bcv`` (d0) and not ``pc1_tag`` (d0). Returns
+    the populations added.
+    """
+    b, dt = cfg.border, cfg.dt
+    if not b.pc0_anchor:
+        net.add(Projection("pc_bc", "pc", "bc", 1.0, plasticity=STDP(
+            A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bcv")))  # fmt: skip
+        return []
+    net.add(threshold_unit("pc1_tag", 1, dt))
+    net.add(Projection("relay1_pc1_tag", "relay1", "pc1_tag", 1.0))
+    net.add(Projection("pc_pc1_tag", "pc", "pc1_tag", 1.0, plasticity=STDP(
+        A=1.0, wmax=1.0, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
+    net.add(threshold_unit("bc_gate", b.n_directions, dt))
+    net.add(Projection("bcv_bc_gate", "bcv", "bc_gate", np.eye(b.n_directions)))
+    net.add(Projection("pc1_tag_bc_gate", "pc1_tag", "bc_gate", 100.0, sign="inh"))
     net.add(Projection("pc_bc", "pc", "bc", 1.0, plasticity=STDP(
-        A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bcv")))  # fmt: skip
+        A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bc_gate")))  # fmt: skip
+    return ["pc1_tag", "bc_gate"]
