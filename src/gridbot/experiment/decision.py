@@ -112,7 +112,7 @@ class WallFollow(Strategy):
     corner: the wall side becomes the new direction.
     """
 
-    probe_after: int = 40
+    probe_after: int = 400
     outer_corner_ticks: int = 250
 
     def decide(self, act: Activity) -> Decision:
@@ -148,12 +148,15 @@ class Explore(Strategy):
     """Random desired directions; blocked ones are inhibited by BCs in the SDC layer.
 
     A new random direction every ``mean_run_ticks`` on average, or when the driven SDC
-    stays silent (blocked). The PC1 recruitment drive is on: the relay only passes it
-    where no PC fires.
+    stays silent (blocked). The PC1 recruitment drive is on one tick in
+    ``recruit_every``: the relay only passes it where no PC fires, so PC1s sample the
+    unmapped path about every ``recruit_every`` ticks of travel instead of tiling it.
     """
 
     mean_run_ticks: float = 800.0
     recruit: float = 1.0
+    #: the recruitment drive is on one tick in ``recruit_every`` (1: always on)
+    recruit_every: int = 300
 
     def _new_direction(self, exclude: int | None = None) -> int:
         choices = [k for k in range(N_DIRECTIONS) if k != exclude]
@@ -169,29 +172,79 @@ class Explore(Strategy):
                 d=self._new_direction(exclude=s["d"]),
                 left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
             )
-        return Decision(_one_hot(s["d"]), self.recruit)
+        return Decision(_one_hot(s["d"]), self._recruit_drive(act))
+
+    def _recruit_drive(self, act: Activity) -> float:
+        every = max(1, int(self.recruit_every))
+        return self.recruit if act.tick % every == 0 else 0.0
 
 
 @dataclass
 class Blind(Explore):
     """Exploration with vision off, using only recalled BCs; no recruitment.
 
-    Where no PC fires for ``outside_ticks`` the robot is outside its map and turns back.
+    The robot keeps to its map: it goes along ``d`` while PCs of the learned map fire
+    (recalled BCs block the directions of learned walls in the SDC layer). Once it has
+    moved ``outside_ticks`` ticks (LMC spikes, i.e. forward motion, not turning in place)
+    with no PC firing, it is outside its map: it turns back (``d + 180°``) and retraces
+    until a PC fires again (at most ``retrace`` x the excursion), then tries another
+    direction (not the one that led out). Excursions into unmapped space are therefore at most
+    ``outside_ticks`` ticks of travel long (~8 cm at 0.2 m/s). If the retrace ends
+    without any PC firing the robot is lost: it stops (``stop_when_lost``) rather than
+    start new excursions from there (chained excursions from inexact returns random-walk
+    into walls: measured, docs/connectome.md "Closed-loop tuning").
     """
 
-    outside_ticks: int = 20
+    outside_ticks: int = 40
     recruit: float = 0.0
+    #: a retrace goes back at most ``retrace`` x the excursion (+ 5 ticks) looking for a PC
+    retrace: float = 2.0
+    #: when a retrace ends without a PC firing, stop instead of wandering on
+    stop_when_lost: bool = True
 
     def decide(self, act: Activity) -> Decision:
         s = self.state
-        if "d" in s:
-            s["out"] = 0 if act.pc_active else s.get("out", 0) + 1
-            if s["out"] >= self.outside_ticks:
+        if "d" not in s:
+            s.update(
+                d=heading_direction(act.heading_deg),
+                mode="go",
+                out=0,
+                left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
+            )
+        if s["mode"] == "go":
+            s["left"] -= 1
+            if act.pc_active:
+                s["out"] = 0
+            elif act.lmc:
+                s["out"] += 1
+            if s["out"] >= self.outside_ticks:  # left the map: retrace the excursion
+                back_left = int(self.retrace * s["out"]) + 5
+                s.update(mode="back", back=(s["d"] + 4) % 8, back_left=back_left, led_out=s["d"])
+            elif s["left"] <= 0 or self._silent_for(act, s["d"]) >= self.blocked_ticks:
                 s.update(
-                    d=(s["d"] + 4) % 8, left=int(self.rng.exponential(self.mean_run_ticks)) + 1
+                    d=self._new_direction(exclude=s["d"]),
+                    left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                 )
-                s["out"] = -4 * self.outside_ticks  # give the turn-back time to work
-        return super().decide(act)
+        if s["mode"] == "back":
+            s["back_left"] -= int(act.lmc)
+            blocked = self._silent_for(act, s["back"]) >= self.blocked_ticks
+            if s["back_left"] <= 0 and not act.pc_active and self.stop_when_lost:
+                s["mode"] = "lost"  # retraced without finding the map: stay put
+            elif act.pc_active or s["back_left"] <= 0 or blocked:
+                s.update(
+                    mode="go",
+                    out=0,
+                    d=self._new_direction(exclude=s["led_out"]),
+                    left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
+                )
+            else:
+                return Decision(_one_hot(s["back"]), self.recruit)
+        if s["mode"] == "lost":
+            if act.pc_active:  # a PC fires again (e.g. drift back into a field)
+                s.update(mode="go", out=0)
+            else:
+                return Decision(np.zeros(N_DIRECTIONS), self.recruit)
+        return Decision(_one_hot(s["d"]), self.recruit)
 
 
 def make_strategy(name: str, seed: int) -> Strategy:
