@@ -52,6 +52,8 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
         assert key in rep, key
     assert rep["seed"] == 2
     assert [s["seconds"] for s in rep["stages"]] == [6, 4, 4]
+    assert all(s["distance_m"] >= 0 for s in rep["stages"])
+    assert rep["stages"][0]["distance_m"] > 0.1  # the robot drives in the first stage
     assert rep["pc0"] + rep["pc1"] + rep["pc_unused"] == 500
     for fig in FIGURES:
         assert (out / "figures" / fig).stat().st_size > 10_000, fig

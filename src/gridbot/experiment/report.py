@@ -24,6 +24,15 @@ def pose_errors(rec: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ticks, herr, perr
 
 
+def stage_distances(rec: Path, n_stages: int) -> list[float]:
+    """Robot path length (m) per stage, from the true pose of the per-tick table."""
+    with h5py.File(rec, "r") as f:
+        table = f["tick"][()]
+    step = np.hypot(np.diff(table[:, 0]), np.diff(table[:, 1]))
+    stage = table[1:, 7].astype(np.int64)
+    return [float(step[stage == k].sum()) for k in range(n_stages)]
+
+
 def build_report(run: Any, status: str) -> dict:
     """All figures of merit of a finished run, as plain JSON-able data."""
     agent = run.agent
@@ -33,12 +42,19 @@ def build_report(run: Any, status: str) -> dict:
     c = run.counters
     blind = metrics.precision_recall(c.blind_tp, c.blind_fp, c.blind_fn)
     robot_s = run.tick * run.dt
+    dist = stage_distances(run.out / "recording.h5", len(run.protocol.stages))
     return {
         "status": status,
         "seed": run.seed,
         "stages": [
-            {"name": st.name, "seconds": n * run.dt, "strategy": st.strategy, "vision": st.vision}
-            for st, n in zip(run.protocol.stages, run.stage_ticks, strict=True)
+            {
+                "name": st.name,
+                "seconds": n * run.dt,
+                "strategy": st.strategy,
+                "vision": st.vision,
+                "distance_m": d,
+            }
+            for st, n, d in zip(run.protocol.stages, run.stage_ticks, dist, strict=True)
         ],
         "pc0": pc0,
         "pc1": pc1,
@@ -64,12 +80,13 @@ def _markdown(rep: dict) -> str:
     lines = [
         f"# Gridbot run (seed {rep['seed']}, {rep['status']})",
         "",
-        "| stage | robot time | collisions |",
-        "|---|---|---|",
+        "| stage | robot time | path | collisions |",
+        "|---|---|---|---|",
     ]
     for st in rep["stages"]:
         lines.append(
-            f"| {st['name']} | {st['seconds'] / 60:.1f} min | {rep['collisions'][st['name']]} |"
+            f"| {st['name']} | {st['seconds'] / 60:.1f} min | {st['distance_m']:.1f} m | "
+            f"{rep['collisions'][st['name']]} |"
         )
     g = ", ".join(f"{k}: {'yes' if v else 'no'}" for k, v in rep["goal_recall"].items())
     lines += [
