@@ -118,20 +118,28 @@ def _project(c, x, w, npost, lst, cnt):  # pragma: no cover - compiled
     return True
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _add_tree(fb, im, fm, o_c, ag, aw, bg, bw, npost, j, any_nz):  # pragma: no cover
+    """Add tree j's terms (a_w[j,i] * xa[a_index[j,i]]) * bval_j to c when bval_j != 0;
+    c is zeroed by the first tree that contributes. Returns whether any tree has."""
+    bval = fm[bw + j] * fb[im[bg + j]]
+    if bval != 0.0:
+        if not any_nz:
+            any_nz = True
+            for i in range(npost):
+                fb[o_c + i] = 0.0
+        base = j * npost
+        for i in range(npost):
+            fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+    return any_nz
+
+
 @njit(cache=True, nogil=True)
 def _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, npost):  # pragma: no cover - compiled
     """c = sum over trees j with bval_j != 0 of (a_w[j,i] * xa[a_index[j,i]]) * bval_j."""
     any_nz = False
     for j in range(m):
-        bval = fm[bw + j] * fb[im[bg + j]]
-        if bval != 0.0:
-            if not any_nz:
-                any_nz = True
-                for i in range(npost):
-                    fb[o_c + i] = 0.0
-            base = j * npost
-            for i in range(npost):
-                fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+        any_nz = _add_tree(fb, im, fm, o_c, ag, aw, bg, bw, npost, j, any_nz)
     return any_nz
 
 
@@ -151,15 +159,7 @@ def _multiply_events(
         for u in range(bcnt):
             k = ib[blst + u]
             for j in range(im[rp + k], im[rp + k + 1]):
-                bval = fm[bw + j] * fb[im[bg + j]]
-                if bval != 0.0:
-                    if not any_nz:
-                        any_nz = True
-                        for i in range(npost):
-                            fb[o_c + i] = 0.0
-                    base = j * npost
-                    for i in range(npost):
-                        fb[o_c + i] += (fm[aw + base + i] * fb[im[ag + base + i]]) * bval
+                any_nz = _add_tree(fb, im, fm, o_c, ag, aw, bg, bw, npost, j, any_nz)
     return any_nz
 
 
