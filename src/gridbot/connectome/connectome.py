@@ -79,6 +79,7 @@ class Connectome:
         self.gc_layers = gc_names(cfg)
         self.gc_width = np.array(cfg.grid.cell_widths)
         self.gc_spacing = np.array(cfg.grid.spacings)
+        self._unique_range: float | None = None
         self.n_side = cfg.grid.n_side
         self.disc = disc_offsets(cfg.grid.bump_radius)
         s = cfg.sensory
@@ -103,10 +104,13 @@ class Connectome:
         return {p: pops[p].size for lay in self.layers.values() for p in lay.populations}
 
     def unique_range(self) -> float:
-        """Per-axis range (m) over which the GC layers' joint code is unique."""
-        from fractions import Fraction
-        from math import lcm
+        """Per-axis range (m) over which the GC layers' joint code is unique (computed
+        once: the position decoder asks for it on every call)."""
+        if self._unique_range is None:
+            from fractions import Fraction
+            from math import lcm
 
-        fr = [Fraction(float(s)).limit_denominator(1000) for s in self.gc_spacing]
-        den = lcm(*[f.denominator for f in fr])
-        return float(lcm(*[int(f * den) for f in fr])) / den
+            fr = [Fraction(float(s)).limit_denominator(1000) for s in self.gc_spacing]
+            den = lcm(*[f.denominator for f in fr])
+            self._unique_range = float(lcm(*[int(f * den) for f in fr])) / den
+        return self._unique_range
