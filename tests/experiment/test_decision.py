@@ -71,3 +71,32 @@ def test_explore_recruit_drive_pulses():
     assert sum(r > 0 for r in drives) == 10
     assert all(r == 1.0 for t, r in enumerate(drives) if t % 50 == 0)
     assert Explore(seed=0, recruit_every=1).decide(_act(7)).recruit == 1.0  # always on
+
+
+def _wf_act(tick, *, sdc_dir, near_left=False, near_right=False, pc0=True):
+    sdc = np.zeros(8, bool)
+    sdc[sdc_dir] = True
+    return Activity(tick=tick, sdc=sdc, bc=np.zeros(36, bool), pc0_active=pc0,
+                    pc1_active=False, pc_recruited=False, border_near=near_left or near_right,
+                    lmc=True, near_left=near_left, near_right=near_right,
+                    heading=lambda: 90.0)  # fmt: skip
+
+
+def _probe_direction(wf, t0, d):
+    """Run WallFollow with no PC0 until it probes; return the direction it probes."""
+    for t in range(t0, t0 + wf.probe_after + 2):
+        dec = wf.decide(_wf_act(t, sdc_dir=d, pc0=False))
+    return _dir(dec)
+
+
+def test_wall_follow_keeps_the_wall_on_the_side_that_still_sees():
+    from gridbot.experiment.decision import WallFollow
+
+    for left_dead, expected_side in ((True, -2), (False, 2)):
+        wf = WallFollow(seed=0, adapt_after=100, adapt_min=10, probe_after=30)
+        d = _dir(wf.decide(_wf_act(0, sdc_dir=2)))
+        for t in range(1, 101):  # the wall seen on one side only (or on both)
+            wf.decide(_wf_act(t, sdc_dir=d, near_left=not left_dead, near_right=True))
+        assert wf.state["side"] == expected_side
+        wf.state["mode"], wf.state["d"] = "follow", 0  # following east
+        assert _probe_direction(wf, 101, 0) == expected_side % 8  # probe towards the wall

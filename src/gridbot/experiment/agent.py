@@ -67,6 +67,8 @@ class Agent:
         sl = b.pop_slices
         self._sl = sl
         self._n_near = len(self.conn.sbc_offsets_deg)
+        self._left = self.conn.sbc_offsets_deg > 0  # near band, CCW (left) of the heading
+        self._right = self.conn.sbc_offsets_deg < 0
         self._ray_deg = np.degrees(self.base.ray_angles)
 
     # ---- lifecycle ----------------------------------------------------------------------
@@ -151,6 +153,7 @@ class Agent:
         self._n_events = len(ev)
         pc = sp[sl["pc"]]
         active = self.types[pc]
+        near = sp[sl["sbc"]][: self._n_near]
         return Activity(
             tick=tick,
             heading=self.brain.heading_deg,
@@ -159,8 +162,10 @@ class Agent:
             pc0_active=bool((active == 0).any()),
             pc1_active=bool((active == 1).any()),
             pc_recruited=recruited,
-            border_near=bool(sp[sl["sbc"]][: self._n_near].any()),
+            border_near=bool(near.any()),
             lmc=bool(sp[sl["lmc"]][0]),
+            near_left=bool(near[self._left].any()),
+            near_right=bool(near[self._right].any()),
         )
 
     def _score_blind(self, raw: Any, true: np.ndarray, counters: Any) -> None:

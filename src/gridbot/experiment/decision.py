@@ -31,6 +31,9 @@ class Activity:
     pc_recruited: bool  # a PC was recruited this tick (a relay fired with a free PC)
     border_near: bool  # some near sensory border cell fired (vision)
     lmc: bool = False
+    #: near SBCs fired on the left (positive offsets) / right (negative offsets) of the view
+    near_left: bool = False
+    near_right: bool = False
     #: decodes the heading from the HDC bump on demand (degrees; NaN with no bump)
     heading: Callable[[], float] = lambda: float("nan")
 
@@ -103,40 +106,62 @@ class Strategy:
 
 @dataclass
 class WallFollow(Strategy):
-    """Keep the wall on the left (paper §6.2).
+    """Keep the wall on one side, the left by default (paper §6.2).
 
-    FOLLOW: go along ``d`` while a PC0 is active; blocked ahead -> turn right (d - 90°).
-    With no PC0 active for ``probe_after`` ticks: PROBE, i.e. turn towards the wall side
-    (d + 90°): seeing the wall near recruits a PC0 (the border drive) and FOLLOW resumes;
-    moving ``outer_corner_ticks`` towards the wall side without finding it means an outer
-    corner: the wall side becomes the new direction.
+    FOLLOW: go along ``d`` while a PC0 is active; blocked ahead -> turn away from the wall
+    side (d - 90° with the wall on the left). With no PC0 active for ``probe_after`` ticks:
+    PROBE, i.e. turn towards the wall side (d + 90°): seeing the wall near recruits a PC0
+    (the border drive) and FOLLOW resumes; moving ``outer_corner_ticks`` towards the wall
+    side without finding it means an outer corner: the wall side becomes the new direction.
+
+    Partial loss of vision: if after ``adapt_after`` ticks the near sensory border cells of
+    the wall side have never fired while those of the other side have (``adapt_min``
+    ticks), that half of the view is taken to be dead and the wall is kept on the side
+    that still sees (read from SBC activity, not from the fault).
     """
 
     probe_after: int = 400
     outer_corner_ticks: int = 250
+    adapt_after: int = 3000
+    adapt_min: int = 50
+
+    def _adapt_side(self, act: Activity) -> int:
+        s = self.state
+        s["seen_l"] = s.get("seen_l", 0) + int(act.near_left)
+        s["seen_r"] = s.get("seen_r", 0) + int(act.near_right)
+        side = s.get("side", 2)
+        if s["seen_t"] == self.adapt_after:
+            seen_wall, seen_other = (s["seen_l"], s["seen_r"]) if side > 0 else (
+                s["seen_r"], s["seen_l"])  # fmt: skip
+            if seen_wall == 0 and seen_other >= self.adapt_min:
+                side = -side
+        s["side"] = side
+        return side
 
     def decide(self, act: Activity) -> Decision:
         s = self.state
         if "d" not in s:
-            s.update(d=heading_direction(act.heading_deg), mode="seek", t=0, lost=0)
+            s.update(d=heading_direction(act.heading_deg), mode="seek", t=0, lost=0, seen_t=0)
         s["t"] += 1
+        s["seen_t"] += 1
+        side = self._adapt_side(act)
         d = s["d"]
-        if s["mode"] == "seek":  # go straight until a wall blocks, then put it on the left
+        if s["mode"] == "seek":  # go straight until a wall blocks, then put it on the side
             if self._silent_for(act, d) >= self.blocked_ticks:
-                s.update(d=(d - 2) % 8, mode="follow", t=0, lost=0)
+                s.update(d=(d - side) % 8, mode="follow", t=0, lost=0)
         elif s["mode"] == "follow":
             s["lost"] = 0 if act.pc0_active else s["lost"] + 1
             if self._silent_for(act, d) >= self.blocked_ticks:
-                s.update(d=(d - 2) % 8, t=0, lost=0)  # inner corner: turn right
+                s.update(d=(d - side) % 8, t=0, lost=0)  # inner corner: turn away
             elif s["lost"] >= self.probe_after:
                 s.update(mode="probe", t=0, moved=0)
         else:  # probe towards the wall side
-            w = (d + 2) % 8
+            w = (d + side) % 8
             s["moved"] = s.get("moved", 0) + int(act.lmc)
             if act.pc_recruited or act.pc0_active or act.border_near:
                 s.update(mode="follow", t=0, lost=0)
             elif s["moved"] >= self.outer_corner_ticks:
-                s.update(d=w, mode="follow", t=0, lost=0)  # outer corner: turn left
+                s.update(d=w, mode="follow", t=0, lost=0)  # outer corner: turn towards
             elif self._silent_for(act, w) >= self.blocked_ticks:
                 s.update(mode="follow", t=0, lost=0)
             return Decision(_one_hot(w), 0.0)
