@@ -40,8 +40,12 @@ def goal_points(maze, goal, depth: float, resolution: float = 0.05) -> np.ndarra
     return pts[geometry.is_free(maze, pts, maze.robot.radius)]
 
 
-def map_quality(agent: Any, resolution: float = 0.05) -> dict:
-    """Coverage, BC map precision/recall and goal recall of what the network learned."""
+def map_quality(agent: Any, resolution: float = 0.05, goal_resolution: float = 0.01) -> dict:
+    """Coverage, BC map precision/recall and goal recall of what the network learned.
+
+    Goal recall is sampled on a finer lattice (``goal_resolution``) than the map: place
+    fields can be a few cm across, and a 5 cm lattice in front of a goal can miss them all.
+    """
     maze = agent.maze
     pts = free_points(maze, resolution)
     pc = agent.place_cells_at(pts)  # (N, n_pc) bool
@@ -54,7 +58,7 @@ def map_quality(agent: Any, resolution: float = 0.05) -> dict:
     precision, recall = precision_recall(tp, fp, fn)
     goals = {}
     for goal in maze.goals:
-        gp = goal_points(maze, goal, agent.goal_near_m, resolution)
+        gp = goal_points(maze, goal, agent.goal_near_m, goal_resolution)
         fired = agent.goal_cells_at(gp)[:, goal.colour_id] if len(gp) else np.zeros(0, bool)
         goals[goal.colour] = bool(fired.any())
     return {
