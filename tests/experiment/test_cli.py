@@ -77,3 +77,18 @@ def test_bad_config_is_a_clear_error(tmp_path, capsys, text, message):
 def test_resume_of_a_folder_without_checkpoint(tmp_path, capsys):
     assert main(["run", "--resume", str(tmp_path)]) == 2
     assert "no checkpoint.pkl" in capsys.readouterr().err
+
+
+def test_fault_and_noise_flags_reach_the_protocol(tmp_path):
+    cfg = tmp_path / "tiny.yaml"
+    tiny = {"protocol": {**TINY["protocol"], "stages": TINY["protocol"]["stages"][:1]}}
+    tiny["protocol"]["stages"][0] = {**tiny["protocol"]["stages"][0], "seconds": 2}
+    cfg.write_text(yaml.safe_dump(tiny))
+    out = tmp_path / "run"
+    argv = ["run", "--config", str(cfg), "--out", str(out), "--no-progress",
+            "--dead-fov", "--odometry-noise", "0.02"]  # fmt: skip
+    assert main(argv) == 0
+    used = yaml.safe_load((out / "config.yaml").read_text())["protocol"]
+    assert used["stages"][0]["dead_sectors"] == [[0.0, 29.0]]
+    assert used["odometry"]["kind"] == "gaussian"
+    assert used["odometry"]["sigma_v"] == used["odometry"]["sigma_omega"] == 0.02

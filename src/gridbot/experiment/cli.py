@@ -29,9 +29,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     import yaml
 
-    from gridbot.errors import ValidationError
+    from gridbot.errors import ValidationError, check_keys
     from gridbot.experiment.protocol import OdometryNoise, Protocol
     from gridbot.experiment.run import Run
     from gridbot.world import Maze
@@ -48,8 +50,6 @@ def main(args: argparse.Namespace) -> int:
             data = yaml.safe_load(path.read_text()) or {}
         except (OSError, yaml.YAMLError) as exc:
             raise ValidationError(f"--config {path}: cannot read ({exc})") from None
-        from gridbot.errors import check_keys
-
         check_keys(str(path), data, ["protocol", "connectome"])
         if "protocol" in data:
             protocol = Protocol.from_dict(data["protocol"], where=f"{path}: protocol")
@@ -58,14 +58,9 @@ def main(args: argparse.Namespace) -> int:
 
             connectome_config = ConnectomeConfig.from_dict(data["connectome"])
     if args.odometry_noise is not None:
-        from dataclasses import replace
-
         s = float(args.odometry_noise)
         protocol = replace(protocol, odometry=OdometryNoise("gaussian", s, s))
-    if args.dead_fov:
-        protocol = protocol.with_stage_changes()
-        from dataclasses import replace
-
+    if args.dead_fov:  # the left half of the view (0 to 29 degrees) in stages with vision
         protocol = replace(
             protocol,
             stages=tuple(

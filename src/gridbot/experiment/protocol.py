@@ -7,7 +7,7 @@ All values live here, are visible in one place, and load from YAML with validati
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, Literal
 
@@ -173,7 +173,3 @@ class Protocol:
         except (OSError, yaml.YAMLError) as exc:
             raise ValidationError(f"{path}: cannot read protocol ({exc})") from None
         return cls.from_dict(data, where=str(path))
-
-    def with_stage_changes(self, **changes: Any) -> Protocol:
-        """A copy whose every stage has ``changes`` applied (e.g. ``dead_sectors``)."""
-        return replace(self, stages=tuple(replace(s, **changes) for s in self.stages))

@@ -40,7 +40,6 @@ class Counters:
     blind_tp: int = 0
     blind_fp: int = 0
     blind_fn: int = 0
-    clipped_rotation_ticks: int = 0
 
 
 class Run:
