@@ -59,9 +59,7 @@ class Agent:
         self.wrappers: list[Any] = []
         self.v = self.omega = 0.0
         self.decision = Decision(np.zeros(cfg.step.n_directions), 0.0)
-        self.types = np.full(self.n_pc, -1, np.int8)
-        self.recruit_tick = np.full(self.n_pc, -1, np.int64)
-        self._n_events = 0
+        self._n_events = 0  # recruitment events seen so far (to flag a new one)
         b = self.sim.built
         self._spiked = b.spiked
         sl = b.pop_slices
@@ -145,14 +143,10 @@ class Agent:
 
     def _activity(self, tick: int) -> Activity:
         sp, sl = self._spiked, self._sl
-        ev = self.brain.recruitment.events
-        recruited = len(ev) > self._n_events
-        for t, pc, kind in ev[self._n_events :]:
-            self.types[pc] = kind
-            self.recruit_tick[pc] = t
-        self._n_events = len(ev)
-        pc = sp[sl["pc"]]
-        active = self.types[pc]
+        n_events = len(self.brain.recruitment.events)
+        recruited = n_events > self._n_events
+        self._n_events = n_events
+        active = self.brain.pc_types[sp[sl["pc"]]]
         near = sp[sl["sbc"]][: self._n_near]
         return Activity(
             tick=tick,
@@ -188,8 +182,6 @@ class Agent:
             "v": self.v,
             "omega": self.omega,
             "decision": (self.decision.drive.copy(), self.decision.recruit),
-            "types": self.types.copy(),
-            "recruit_tick": self.recruit_tick.copy(),
             "n_events": self._n_events,
         }
 
@@ -198,8 +190,6 @@ class Agent:
         self.brain.set_state(s["brain"])
         self.v, self.omega = s["v"], s["omega"]
         self.decision = Decision(s["decision"][0].copy(), s["decision"][1])
-        self.types[:] = s["types"]
-        self.recruit_tick[:] = s["recruit_tick"]
         self._n_events = s["n_events"]
 
     def snapshot_weights(self, rec: Recorder, tick: int) -> None:
@@ -210,7 +200,8 @@ class Agent:
 
     # ---- analysis (the connectome's own decoders on the learned weights) ----------------
     def pc_counts(self) -> tuple[int, int]:
-        return int((self.types == 0).sum()), int((self.types == 1).sum())
+        types = self.brain.pc_types
+        return int((types == 0).sum()), int((types == 1).sum())
 
     def out_of_cells_events(self) -> int:
         return int(self.brain.recruitment.exhausted)
@@ -234,7 +225,8 @@ class Agent:
         fs = geometry.free_space_mask(self.maze, resolution, 0.0)
         gx, gy = np.meshgrid(fs.xs, fs.ys)
         pts = np.stack([gx[fs.mask], gy[fs.mask]], axis=1)
-        pcs = np.flatnonzero(self.types >= 0)
+        types = self.brain.pc_types
+        pcs = np.flatnonzero(types >= 0)
         fire = self.place_cells_at(pts)[:, pcs]
         centres = np.full((pcs.size, 2), np.nan)
         radii = np.zeros(pcs.size)
@@ -249,4 +241,7 @@ class Agent:
             big = labels == 1 + int(np.argmax(sizes))
             centres[j] = gx[big].mean(), gy[big].mean()
             radii[j] = np.sqrt(big.sum() * resolution**2 / np.pi)
-        return centres, radii, self.types[pcs], self.recruit_tick[pcs]
+        recruit_tick = np.full(self.n_pc, -1, np.int64)
+        for t, pc, _ in self.brain.recruitment.events:  # analysis only, once per run
+            recruit_tick[pc] = t
+        return centres, radii, types[pcs], recruit_tick[pcs]
