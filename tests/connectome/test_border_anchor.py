@@ -3,6 +3,7 @@ PC -> BC synapse, even where their (larger, aliased) fields see a near wall."""
 
 import numpy as np
 import pytest
+from exact_fields import exact_config
 
 from gridbot.connectome import Brain, Connectome, decode
 from gridbot.connectome.synthetic import Box, integrate, segments_odometry
@@ -10,11 +11,11 @@ from gridbot.connectome.synthetic import Box, integrate, segments_odometry
 
 def _two_passes(anchor: bool):
     conn = Connectome(
-        {
-            "place": {"n_cells": 2000, "pc1_fraction": 0.6},
-            "grid": {"bump_radius": 2.0},
-            "border": {"pc0_anchor": anchor},
-        }
+        exact_config(
+            place={"n_cells": 2000, "pc1_fraction": 0.6},
+            grid={"bump_radius": 2.0},
+            border={"pc0_anchor": anchor},
+        )
     )
     brain = Brain(conn, backend="numba", seed=0)
     box = Box(0.0, 0.0, 3.0, 2.0)

@@ -7,7 +7,9 @@ from gridbot.errors import ConfigTypeError, ValidationError
 def test_defaults_are_the_documented_sizes():
     cfg = ConnectomeConfig()
     assert cfg.head_direction.n_cells == 360
-    assert cfg.grid.spacings == (0.25, 0.7, 1.0) and cfg.grid.n_side == 10
+    assert cfg.grid.spacings == (0.25, 0.7, 1.0, 7.0) and cfg.grid.n_side == 10
+    assert cfg.place.layer_weights == (0.0, 0.2, 0.2, 0.6)
+    assert cfg.pc_layer_weights == pytest.approx((0.0, 0.2, 0.2, 0.6))
     assert cfg.place.n_cells == 500 and cfg.border.n_directions == 36
 
 
@@ -49,12 +51,17 @@ def test_pc1_fields_must_not_be_smaller():
 
 def test_yaml_round_trip(tmp_path):
     p = tmp_path / "c.yaml"
-    p.write_text("grid:\n  spacings: [0.3, 0.6, 1.1]\nplace:\n  n_cells: 50\n")
+    p.write_text(
+        "grid:\n  spacings: [0.3, 0.6, 1.1]\nplace:\n  n_cells: 50\n  layer_weights: null\n"
+    )
     cfg = ConnectomeConfig.from_yaml(p)
     assert cfg.grid.spacings == (0.3, 0.6, 1.1) and cfg.place.n_cells == 50
     assert ConnectomeConfig.from_dict(cfg.to_dict()) == cfg
     conn = Connectome(cfg)
     assert conn.network.populations["pc"].size == 50
+    p.write_text("grid:\n  spacings: [0.3, 0.6, 1.1]\n")  # 4 default weights, 3 layers
+    with pytest.raises(ValidationError, match=r"layer_weights: 4 weights for 3 GC layers"):
+        ConnectomeConfig.from_yaml(p)
     with pytest.raises(ValidationError, match="no such file"):
         ConnectomeConfig.from_yaml(tmp_path / "missing.yaml")
 

@@ -23,7 +23,9 @@ def test_census_counts_and_learned_synapses(tmp_path, capsys):
     assert out["synapses_start"]["total_plastic"] == 0
     learned = out["synapses_learned"]
     n_pc = np.count_nonzero(decode.pc_types(conn, brain.sim) >= 0)
-    assert learned["gc0_pc"] == 5 * n_pc > 0  # one 5-cell disc per layer and PC
+    for proj in conn.gc_pc:  # one 5-cell disc per weighted layer and PC
+        assert learned[proj] == 5 * n_pc > 0
+    assert "gc0_pc" not in learned  # the 0.25 m layer has weight 0: no GC -> PC synapses
     assert learned["pc_bc"] > 0
     assert 0 < out["activity"]["mean_active_fraction"] < 0.1
 
@@ -50,7 +52,7 @@ def test_numpy_and_numba_give_the_same_run():
         for obs in synthetic_episode(brain, 600):
             cmds.append(brain.step(*obs))
             spikes.append(brain.sim.built.spiked.copy())
-        runs.append((np.array(spikes), np.array(cmds), brain.sim.weights("gc0_pc").copy()))
+        runs.append((np.array(spikes), np.array(cmds), brain.sim.weights(conn.gc_pc[0]).copy()))
     assert np.array_equal(runs[0][0], runs[1][0])
     assert np.array_equal(runs[0][1], runs[1][1])
     assert np.array_equal(runs[0][2], runs[1][2])
@@ -99,4 +101,4 @@ def test_wiring_diagram_draws_every_population():
     ax = wiring_diagram(conn)
     labels = {t.get_text().split("\n")[0] for t in ax.texts}
     assert labels == set(conn.network.populations)
-    assert {(a, b) for a, b, _, _ in edges(conn.network)} >= {("hdc", "abc"), ("gc0", "pc")}
+    assert {(a, b) for a, b, _, _ in edges(conn.network)} >= {("hdc", "abc"), ("gc1", "pc")}

@@ -2,13 +2,14 @@
 alone (vision off) fires it at the same place."""
 
 import numpy as np
+from exact_fields import exact_config
 
 from gridbot.connectome import Brain, Connectome
 from gridbot.connectome.synthetic import Box, integrate, segments_odometry
 
 
 def test_goal_cells_learn_and_recall():
-    conn = Connectome()
+    conn = Connectome(exact_config())
     brain = Brain(conn, backend="numba", seed=0)
     # a red patch (colour 0) on the east wall; a blue one (2) on the west wall, far away
     box = Box(0.0, 0.0, 4.0, 2.0, goals=((4.0, 0.5, 4.0, 1.5, 0), (0.0, 0.5, 0.0, 1.5, 2)))

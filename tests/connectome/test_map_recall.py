@@ -1,6 +1,7 @@
 """Test 5: after a pass along the walls with vision, GC input alone recalls the BC map."""
 
 import numpy as np
+from exact_fields import exact_config
 
 from gridbot.connectome import Brain, Connectome
 from gridbot.connectome.synthetic import Box, integrate, segments_odometry
@@ -15,7 +16,7 @@ def _loop(box: Box, d: float = 0.15):
 
 
 def test_blind_recall_reproduces_bc_map():
-    conn = Connectome({"place": {"n_cells": 2000}})  # tiny fields: see docs
+    conn = Connectome(exact_config(place={"n_cells": 2000}))  # tiny fields: see docs
     brain = Brain(conn, backend="numba", seed=0)
     box = Box(0.0, 0.0, 3.0, 2.0)
     start, segs = _loop(box)

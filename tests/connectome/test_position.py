@@ -1,8 +1,9 @@
 """Test 2: 200 m of exact odometry; the 3 GC layers decode the position within one cell."""
 
 import numpy as np
+import pytest
 
-from gridbot.connectome import decode
+from gridbot.connectome import Brain, Connectome, decode
 from gridbot.connectome.synthetic import integrate, segments_odometry
 from gridbot.seeding import derive
 
@@ -55,7 +56,7 @@ def test_code_is_unique_over_the_stated_range(conn):
     assert R >= 6.5  # the default maze is 6 m x 5 m
     x = np.arange(-R / 2 + 0.02, R / 2 - 0.02, 0.001)  # the code is periodic in R
     cells = np.stack([np.floor(x / w + 0.5).astype(int) % conn.n_side for w in conn.gc_width], 1)
-    code = cells @ np.array([1, conn.n_side, conn.n_side**2])
+    code = cells @ conn.n_side ** np.arange(len(conn.gc_width))
     order = np.argsort(code, kind="stable")
     sc, sx = code[order], x[order]
     starts = np.flatnonzero(np.r_[True, sc[1:] != sc[:-1]])
@@ -110,3 +111,25 @@ def test_zero_mean_speed_noise_does_not_drift(brain, drive):
     truth = integrate((1.0, 1.0, 0.0), vs, ws, dt=dt)[-1, :2]
     assert brain.stats.speed_negative > n / 3 and brain.stats.speed_clipped == 0
     assert np.hypot(*(brain.position() - truth)) < brain.conn.config.odometry.distance_per_spike
+
+
+@pytest.mark.parametrize("heading", [0.3, -0.2, 45.45, 179.9, 270.05])
+def test_sub_degree_heading_reaches_the_velocity_integrators(heading):
+    """Driving 4 m straight at a heading between two HDC cells: with the fine latches
+    (``fine_steps`` 8) the sideways error is that of 1/16 degree, not of the rounding."""
+    errs = {}
+    for k in (1, 8):
+        conn = Connectome({"head_direction": {"fine_steps": k}})
+        brain = Brain(conn, backend="numba", seed=0)
+        h = np.deg2rad(heading)
+        brain.reset(heading_deg=heading, position=(0.0, 0.0),
+                    decode_centre=(2 * np.cos(h), 2 * np.sin(h)))  # fmt: skip
+        zero, blind, none = np.zeros(brain.n_sdc), np.full(64, np.nan), np.full(64, -1)
+        for _ in range(2000):  # 0.2 m/s for 20 s
+            brain.step(blind, none, (0.2, 0.0), zero, 0.0)
+        truth = 4.0 * np.array([np.cos(h), np.sin(h)])
+        d = brain.position() - truth
+        errs[k] = abs(-d[0] * np.sin(h) + d[1] * np.cos(h))  # sideways
+    rounding = 4.0 * abs(np.deg2rad(heading - np.round(heading)))
+    assert errs[1] == pytest.approx(rounding, abs=0.004)
+    assert errs[8] <= 4.0 * np.deg2rad(1 / 16) + 0.004  # half a fine step, + one GC cell/6

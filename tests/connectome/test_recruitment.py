@@ -1,15 +1,15 @@
 """Test 4: PC recruitment on a lawn-mower path over a 4 m x 3 m room."""
 
 import numpy as np
+from exact_fields import exact_config
 
 from gridbot.connectome import Brain, Connectome, decode
-from gridbot.connectome.synthetic import Box, integrate, lawnmower, segments_odometry
+from gridbot.connectome.synthetic import Box, lawnmower_path
 
 
 def _run(brain, box, spacing=0.5, margin=0.2, recruit_open=True):
-    start, segs = lawnmower(box, spacing=spacing, margin=margin)
-    vs, ws = segments_odometry(segs, dt=brain.conn.config.dt, v=0.2)
-    poses = integrate(start, vs, ws, dt=brain.conn.config.dt)
+    dt = brain.conn.config.dt
+    start, vs, ws, poses = lawnmower_path(box, dt=dt, spacing=spacing, margin=margin)
     brain.reset(heading_deg=start[2], position=start[:2])
     angles = brain.encoder.ray_angles_deg
     near_edge = brain.conn.config.sensory.band_edges[1]
@@ -27,7 +27,7 @@ def _run(brain, box, spacing=0.5, margin=0.2, recruit_open=True):
 
 
 def test_recruitment_one_at_a_time_typed_single_blobs():
-    conn = Connectome({"place": {"n_cells": 2000}})
+    conn = Connectome(exact_config(place={"n_cells": 2000}))
     brain = Brain(conn, backend="numba", seed=0)
     box = Box()
     log, poses = _run(brain, box)
@@ -60,9 +60,73 @@ def test_recruitment_one_at_a_time_typed_single_blobs():
 
 
 def test_running_out_of_pcs_is_reported():
-    conn = Connectome({"place": {"n_cells": 20}})
+    conn = Connectome(exact_config(place={"n_cells": 20}))
     brain = Brain(conn, backend="numba", seed=0)
     _run(brain, Box(0, 0, 2.0, 1.5), spacing=0.5)
     assert len(brain.recruitment.events) == 20
     assert brain.recruitment.exhausted > 0
     assert np.count_nonzero(decode.pc_types(conn, brain.sim) >= 0) == 20
+
+
+def test_default_fields_are_large_single_blobs():
+    """The default connectome (coarse 7 m module, weighted layers): PC0 fields of about
+    a decimetre, PC1 fields of a 0.7 m coarse cell, and (nearly) all of them one blob."""
+    conn = Connectome()
+    brain = Brain(conn, backend="numba", seed=0)
+    box = Box()
+    _run(brain, box)
+    rec = brain.recruitment
+    assert rec.n_pc0 > 5 and rec.n_pc1 > 3
+    xs = np.arange(0.1, box.x1 - 0.1, 0.02)
+    ys = np.arange(0.1, box.y1 - 0.1, 0.02)
+    f = decode.place_fields(conn, brain.sim, xs, ys)
+    pc0, pc1 = f["type"] == 0, f["type"] == 1
+    area0, area1 = np.median(f["area"][pc0]), np.median(f["area"][pc1])
+    one0, one1 = np.mean(f["blobs"][pc0] == 1), np.mean(f["blobs"][pc1] == 1)
+    print(
+        f"PC0 {pc0.sum()}: median {area0 * 1e4:.0f} cm2, one blob {one0:.2f}; "
+        f"PC1 {pc1.sum()}: median {area1 * 1e4:.0f} cm2, one blob {one1:.2f}"
+    )
+    assert 0.01 <= area0 <= 0.08  # ~6-16 cm radius
+    assert area1 >= 0.1 and area1 > 3 * area0
+    assert one0 >= 0.9 and one1 >= 0.9
+
+
+def test_typed_recruitment_pc0_inside_pc1_fields_and_back():
+    """Default ``border_recruit_in_pc1`` / ``general_recruit_in_pc0``: a firing PC0 blocks
+    only the border drive, a firing PC1 only the general drive, so PC0s are recruited along
+    walls inside the large PC1 fields and PC1s tile the room under the PC0 fields. On a
+    recruitment tick no other PC fires (the relay silences them), so no PC learns the
+    other type's tag or the GC pattern there."""
+    conn = Connectome({"place": {"n_cells": 500}})
+    brain = Brain(conn, backend="numba", seed=0)
+    box = Box()
+    start, vs, ws, poses = lawnmower_path(box, dt=conn.config.dt, spacing=0.5, margin=0.2)
+    brain.reset(heading_deg=start[2], position=start[:2])
+    angles = brain.encoder.ray_angles_deg
+    zero = np.zeros(brain.n_sdc)
+    fired = []
+    for drive in (0.0, 1.0):  # a pass with border drive only (PC0s), then the PC1 drive on
+        for k in range(len(vs)):
+            scan, colour = box.scan(poses[k], angles)
+            brain.step(scan, colour, (vs[k], ws[k]), zero, drive)
+            fired.append(np.flatnonzero(brain.spikes("pc")))
+    rec = brain.recruitment
+    types = brain.pc_types
+    ticks = {e[1]: e[0] for e in rec.events}
+    inside = [0, 0]
+    for t, pc, kind in rec.events:
+        before = [q for q in fired[t - 2] if ticks[q] < t]  # PCs firing the tick before
+        now = [q for q in fired[t - 1] if q != pc]
+        assert not now, f"PC {now} fired on the tick PC {pc} was recruited"
+        assert all(types[q] != kind for q in before), f"a PC{kind} inside a PC{kind} field"
+        inside[kind] += bool(before)
+    print(f"PC0 {rec.n_pc0}, PC1 {rec.n_pc1}, inside the other type: {inside}")
+    assert rec.n_pc0 > 5 and rec.n_pc1 > 3 and inside[0] > 0 and inside[1] > 0
+    n = len(rec.events)  # the token hands out PCs in order, none skipped or driven twice
+    assert np.all(types[:n] >= 0) and np.all(types[n:] == -1)
+    assert sorted(e[1] for e in rec.events) == list(range(n))
+    # each tag learned exactly its type
+    for kind in (0, 1):
+        tag = brain.sim.synapses(f"pc_pc{kind}_tag")[:, 0]
+        assert np.array_equal(np.flatnonzero(tag), np.flatnonzero(types == kind))

@@ -100,3 +100,29 @@ def test_wall_follow_keeps_the_wall_on_the_side_that_still_sees():
         assert wf.state["side"] == expected_side
         wf.state["mode"], wf.state["d"] = "follow", 0  # following east
         assert _probe_direction(wf, 101, 0) == expected_side % 8  # probe towards the wall
+
+
+def test_blind_keeps_away_from_recalled_borders():
+    """A recalled border within ``avoid_deg`` of the current direction makes Blind pick a
+    direction at least that far from every firing BC (the SDC layer alone blocks 30°)."""
+    for seed in range(20):
+        b = Blind(seed=seed, avoid_deg=60.0)
+        act = _act(0, pc=True, sdc_dir=2, heading=90.0)  # going north
+        assert _dir(b.decide(act)) == 2
+        bc = np.zeros(36, bool)
+        bc[13:17] = True  # a wall at 130-170° (north-west): 40° from north
+        act = Activity(tick=1, sdc=act.sdc, bc=bc, pc0_active=True, pc1_active=False,
+                       pc_recruited=False, border_near=False, lmc=True,
+                       heading=lambda: 90.0)  # fmt: skip
+        d = _dir(b.decide(act))
+        away = np.abs((d * 45.0 - (np.arange(13, 17) + 0.5) * 10 + 180) % 360 - 180)
+        assert d != 2 and away.min() >= 60.0
+    # with borders all round, the clearest direction
+    b = Blind(seed=0, avoid_deg=60.0)
+    b.decide(_act(0, pc=True, sdc_dir=2))
+    bc = np.ones(36, bool)
+    bc[0:2] = False  # only east (0-20°) is open
+    act = Activity(tick=1, sdc=np.zeros(8, bool), bc=bc, pc0_active=True, pc1_active=False,
+                   pc_recruited=False, border_near=False, lmc=True,
+                   heading=lambda: 90.0)  # fmt: skip
+    assert _dir(b.decide(act)) in (0, 7)

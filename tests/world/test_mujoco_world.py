@@ -81,6 +81,24 @@ def test_servo_reaches_commanded_speed(world):
     assert turned == pytest.approx(1.0 * (1.0 - 0.03), abs=0.02)
 
 
+def test_robot_does_not_slip_sideways_in_arcs(world):
+    """Non-holonomic like a wheeled robot: integrating its own odometry (forward speed and
+    turn rate only) along an S-curve ends where the robot is, to within a millimetre."""
+    world.reset(pose=Pose(0.0, 0.35, np.pi / 2))
+    x, y, h = world.true_pose()
+    lateral = 0.0
+    for k in range(400):  # 0.8 m of S-curve, |omega| up to 1 rad/s
+        obs = world.step(0.2, np.sin(k / 40))
+        v, w = obs.odometry[:2]
+        x, y, h = x + v * np.cos(h) * 0.01, y + v * np.sin(h) * 0.01, h + w * 0.01
+        vel = world.data.qvel[:2]
+        hh = world.true_pose()[2]
+        lateral = max(lateral, abs(-vel[0] * np.sin(hh) + vel[1] * np.cos(hh)))
+    tx, ty, _ = world.true_pose()
+    assert np.hypot(tx - x, ty - y) < 1e-3
+    assert lateral < 4e-3  # m/s sideways at most (world-frame servos: ~6e-3)
+
+
 def test_commands_are_clipped_and_reported(world, maze):
     world.reset()
     obs = world.step(5.0, -9.0)

@@ -21,7 +21,7 @@ from gridbot.connectome import decode
 from gridbot.connectome.connectome import Connectome
 from gridbot.connectome.encode import Encoder, EncoderStats
 from gridbot.connectome.grid import cell_index
-from gridbot.connectome.head_direction import CCW, CW
+from gridbot.connectome.head_direction import CCW, CW, fine_offsets
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
 from gridbot.connectome.units import HYSTERESIS
 from gridbot.engine import Simulator
@@ -77,7 +77,9 @@ class Brain:
         self.centre = (0.0, 0.0)
         self._token_prev = -1
         b = self.sim.built
+        self._fine = cfg.head_direction.fine_steps - 1  # extra rotation counter pairs
         ports = ("speed", "rot", "sbc", "gdc", "sdc", "sdc_race")
+        ports += ("rot_fine",) if self._fine else ()
         self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc", *ports)}
         self._ext = b.ext  # live view of the engine's external currents (input ports)
         self._spiked = b.spiked
@@ -130,10 +132,18 @@ class Brain:
         r = h - c
         v = sim.voltage("rot")
         v[CCW], v[CW] = (0.5 + r) * deg, (0.5 - r - HYSTERESIS) * deg
+        inputs = {}
+        if self._fine:  # pair j fires when the residual r crosses its offset o_j
+            o = fine_offsets(conn.config)
+            vf = sim.voltage("rot_fine")
+            ccw = ((r - o) % 1.0) * deg
+            vf[2 * np.arange(o.size) + CCW] = ccw
+            vf[2 * np.arange(o.size) + CW] = (1.0 - HYSTERESIS) * deg - ccw
+            inputs["hd_fine"] = (r > o).astype(float)
         delta = conn.config.odometry.distance_per_spike
         sim.voltage("speed")[:] = (0.5 * delta, (0.5 - HYSTERESIS) * delta)
         n = conn.n_side
-        inputs = {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
+        inputs |= {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
         inputs["hdc"][c % conn.hdc_deg.size] = 1.0
         inputs["token"][0] = 1.0
         vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
@@ -171,7 +181,8 @@ class Brain:
         if not math.isfinite(rec):
             raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
         st = self.conn.config.step
-        return {
+        out = {"rot_fine": np.tile(rot, self._fine)} if self._fine else {}
+        return out | {
             "speed": d,
             "rot": rot,
             "sbc": enc.scan(scan),

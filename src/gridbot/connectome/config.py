@@ -69,8 +69,18 @@ class OdometryConfig(_Section):
 
 @dataclass(frozen=True)
 class HeadDirectionConfig(_Section):
+    """HDC ring; ``fine_steps`` > 1 adds the sub-cell heading for path integration.
+
+    fine_steps: the velocity integrators read the heading to 1/``fine_steps`` of an HDC
+    cell: ``fine_steps - 1`` extra rotation counters, offset by 1/``fine_steps`` of a cell,
+    drive one latch each (``hd_fine``), and the latches rotate every GC layer's velocity by
+    the residual (docs/connectome.md "Sub-degree heading"). 1 = the HDC cell only.
+    """
+
     n_cells: int = 360
-    _checks = (("n_cells", {"low": 8, "integer": True}),)
+    fine_steps: int = 8
+    _checks = (("n_cells", {"low": 8, "integer": True}),
+               ("fine_steps", {"low": 1, "integer": True}))  # fmt: skip
 
     def _extra(self) -> None:
         if 360 % self.n_cells:
@@ -83,7 +93,9 @@ class HeadDirectionConfig(_Section):
 class GridConfig(_Section):
     """Grid-cell layers: one n_side x n_side torus per spacing (metres)."""
 
-    spacings: tuple[float, ...] = (0.25, 0.7, 1.0)  # 0.55 aliases at 4.98 m (docs)
+    #: the paper's three modules (0.55 aliases at 4.98 m, docs) plus one coarse 7 m module
+    #: that makes large place fields unique (docs/connectome.md "Place-field size")
+    spacings: tuple[float, ...] = (0.25, 0.7, 1.0, 7.0)
     n_side: int = 10
     bump_radius: float = 1.0  # cells; 1.0 lights 5 cells (centre + 4 flanks), 2.0 lights 13
     turn_inhibition: float = 2.0  # x-integrator -> y-integrator hold, in thresholds
@@ -155,7 +167,11 @@ class BorderConfig(_Section):
     tau_pre: float = 0.0
     threshold: float = 0.5
     #: only PC0s learn PC -> BC (paper §6.3: PC0s anchor the episodic memories)
-    pc0_anchor: bool = True
+    pc0_anchor: bool = False
+    #: with vision, BCs report what the camera sees and the PC recall is held off
+    #: (measured: recall from 0.7 m PC1 fields made the wall-follower turn away from
+    #: walls it had not reached, docs/connectome.md)
+    vision_overrides_recall: bool = True
     _checks = (
         ("n_directions", {"low": 4, "integer": True}),
         ("A", PROB),
@@ -165,30 +181,63 @@ class BorderConfig(_Section):
     )
 
     def _extra(self) -> None:
-        if not isinstance(self.pc0_anchor, bool):
-            raise ConfigTypeError(
-                f"BorderConfig.pc0_anchor: must be true or false (got {self.pc0_anchor!r})"
-            )
+        for name in ("pc0_anchor", "vision_overrides_recall"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigTypeError(
+                    f"BorderConfig.{name}: must be true or false (got {getattr(self, name)!r})"
+                )
 
 
 @dataclass(frozen=True)
 class PlaceConfig(_Section):
     """PC pool, token chain, recruitment relays; field fractions set the field sizes.
 
-    pc0_fraction / pc1_fraction: a PC fires where at least this fraction of the GC cells
-    it learned at recruitment are active (PC0 border cells: smaller fields).
+    A PC's GC input is the weighted fraction of the GC cells it learned at recruitment that
+    are active now: each GC layer counts with ``layer_weights[L]`` (normalised; ``None`` =
+    equal weights; a layer of weight 0 makes no GC -> PC synapses). A PC0 fires where this
+    fraction reaches ``pc0_fraction``, a PC1 where it reaches ``pc1_fraction`` (larger
+    fields). With the default weights a PC1 field is the learned cell of the coarse 7 m
+    module (a 0.7 m square) and a PC0 field needs the 0.7 / 1.0 m modules to agree too.
     """
 
     n_cells: int = 500
-    pc0_fraction: float = 0.95
-    pc1_fraction: float = 0.85
+    pc0_fraction: float = 0.75
+    pc1_fraction: float = 0.6
     threshold: float = 1.0
+    layer_weights: tuple[float, ...] | None = (0.0, 0.2, 0.2, 0.6)
+    #: the border drive recruits a PC0 wherever no PC0 fires, also inside a PC1 field
+    #: (false: any firing PC blocks it, the first design; see docs/connectome.md)
+    border_recruit_in_pc1: bool = True
+    #: the general drive recruits a PC1 wherever no PC1 fires, also inside a PC0 field
+    #: (false: any firing PC blocks it, as in the paper's text)
+    general_recruit_in_pc0: bool = True
     _checks = (
         ("n_cells", {"low": 1, "integer": True}),
         ("pc0_fraction", PROB),
         ("pc1_fraction", PROB),
         ("threshold", POS),
     )
+
+    def _extra(self) -> None:
+        for name in ("border_recruit_in_pc1", "general_recruit_in_pc0"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigTypeError(
+                    f"PlaceConfig.{name}: must be true or false (got {getattr(self, name)!r})"
+                )
+        w = self.layer_weights
+        if w is None:
+            return
+        if not isinstance(w, tuple) or not w:
+            raise ConfigTypeError(
+                f"PlaceConfig.layer_weights: must be a list of numbers, one per GC layer, "
+                f"or null for equal weights (got {w!r})"
+            )
+        for v in w:
+            _num("PlaceConfig.layer_weights[]", v, **NONNEG)
+        if sum(w) <= 0:
+            raise ValidationError(
+                f"PlaceConfig.layer_weights: at least one must be > 0 (got {list(w)})"
+            )
 
 
 @dataclass(frozen=True)
@@ -299,6 +348,19 @@ class ConnectomeConfig:
                     f"ConnectomeConfig.{name}: must be a {cls.__name__} "
                     f"(got {type(getattr(self, name)).__name__})"
                 )
+        w, n = self.place.layer_weights, len(self.grid.spacings)
+        if w is not None and len(w) != n:
+            raise ValidationError(
+                f"PlaceConfig.layer_weights: {len(w)} weights for {n} GC layers "
+                f"(grid.spacings {list(self.grid.spacings)}); give one weight per layer, "
+                f"or null for equal weights"
+            )
+
+    @property
+    def pc_layer_weights(self) -> tuple[float, ...]:
+        """Normalised GC -> PC weight of each GC layer (sums to 1)."""
+        w = self.place.layer_weights or (1.0,) * len(self.grid.spacings)
+        return tuple(v / sum(w) for v in w)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> ConnectomeConfig:

@@ -42,7 +42,8 @@ class Connectome:
       ``disc``: bump offsets (cells);
     - ``sbc_offsets_deg``, ``sbc_bands``: the SBC grid (band-major);
     - ``bc_deg``, ``sdc_deg``: preferred allocentric directions;
-    - ``gc_pc``: the plastic GC -> PC projections (one per layer); ``tonic_pc`` is the
+    - ``gc_pc``: the plastic GC -> PC projections (one per GC layer of nonzero
+      ``place.layer_weights``; ``gc_pc_layer`` their layer indices); ``tonic_pc`` is the
       PC1 excitability synapse.
     """
 
@@ -87,8 +88,10 @@ class Connectome:
         self.sbc_bands = np.array(s.band_edges)
         self.bc_deg = np.arange(cfg.border.n_directions) * 360.0 / cfg.border.n_directions
         self.sdc_deg = np.arange(cfg.step.n_directions) * 360.0 / cfg.step.n_directions
-        self.gc_pc = [f"{g}_pc" for g in self.gc_layers]
         self.w_gc_pc, self.w_tonic_pc = field_weights(cfg)
+        #: GC layer index of each plastic GC -> PC projection (layers of weight 0 have none)
+        self.gc_pc_layer = [k for k, w in enumerate(self.w_gc_pc) if w > 0]
+        self.gc_pc = [f"{self.gc_layers[k]}_pc" for k in self.gc_pc_layer]
 
     @property
     def populations(self) -> list[str]:

@@ -116,7 +116,7 @@ def pc_current(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=No
     cols = slice(None) if cells is None else np.asarray(cells)
     pats = gc_pattern(conn, positions)
     cur = sim.weights("tonic_pc")[0][None, cols]  # the tonic cell fires every tick
-    for k, proj in enumerate(conn.gc_pc):
+    for k, proj in zip(conn.gc_pc_layer, conn.gc_pc, strict=True):
         cur = cur + pats[k] @ sim.weights(proj)[:, cols]
     return cur
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from gridbot.connectome import Brain, Connectome
 from gridbot.connectome.plot import border_map, place_fields, wiring_diagram
-from gridbot.connectome.synthetic import Box, integrate, lawnmower, segments_odometry
+from gridbot.connectome.synthetic import Box, integrate, lawnmower_path, segments_odometry
 
 BLIND = np.full(64, np.nan)
 NONE = np.full(64, -1)
@@ -45,9 +45,7 @@ def _wall_loop(conn: Connectome):
 def _lawnmower(conn: Connectome) -> tuple[Brain, np.ndarray]:
     brain = Brain(conn, backend="numba", seed=0)
     box = Box()
-    start, segs = lawnmower(box, spacing=0.5, margin=0.2)
-    vs, ws = segments_odometry(segs, dt=conn.config.dt, v=0.2)
-    poses = integrate(start, vs, ws, dt=conn.config.dt)
+    start, vs, ws, poses = lawnmower_path(box, dt=conn.config.dt, spacing=0.5, margin=0.2)
     brain.reset(heading_deg=start[2], position=start[:2])
     angles, zero = brain.encoder.ray_angles_deg, np.zeros(brain.n_sdc)
     for k in range(len(vs)):

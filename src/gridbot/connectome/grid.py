@@ -58,6 +58,48 @@ def _drive(cfg: ConnectomeConfig, axis: str) -> tuple[np.ndarray, np.ndarray]:
     return exc, inh
 
 
+def _signed(net: Network, name: str, pre: str, post: str, w: np.ndarray, delay: int) -> None:
+    for sign, part in (("exc", np.maximum(w, 0)), ("inh", np.maximum(-w, 0))):
+        if part.any():
+            net.add(Projection(f"{name}_{sign}", pre, post, part, delay=delay, sign=sign))
+
+
+def _add_heading_correction(net: Network, cfg: ConnectomeConfig) -> None:
+    """Rotate each layer's velocity by the sub-cell heading residual ``delta`` (rad):
+    a y step of +1 cell adds ``-delta`` cells to x, an x step ``+delta`` to y (small-angle
+    rotation of the displacement). ``delta = c0 + (1/K) sum_j hd_fine[j]`` cells of the HDC:
+    the constant ``c0`` as plain projections, the latch terms as ``hd_fine x step`` trees.
+    The steps are those of the finest layer (``gc_v*`` pair 0), scaled by the width ratio
+    for the coarser layers: a coarse layer's own steps (0.7 m for the 7 m module) would
+    sample ``delta`` far too rarely (measured: that layer drifted 15-30 cm from the others
+    over a full run). The pairs are signed counters (+ cell gets +c, - cell gets -c)."""
+    K = cfg.head_direction.fine_steps
+    if K == 1:
+        return
+    L = len(cfg.grid.spacings)
+    widths = np.array(cfg.grid.cell_widths)
+    fine = int(np.argmin(widths))
+    rad = np.deg2rad(360.0 / cfg.head_direction.n_cells)
+    c0, c1 = (-0.5 + 0.5 / K) * rad, rad / K
+    sgn = np.array([1.0, -1.0])  # + / - cell of a pair
+    m = K - 1
+    for src, dst, rot in (("gc_vy", "gc_vx", -1.0), ("gc_vx", "gc_vy", 1.0)):
+        # unit[s, t]: charge on target cell t (other axis, every layer) per finest step s
+        unit = np.zeros((2 * L, 2 * L))
+        for k in range(L):
+            block = rot * np.outer(sgn, sgn) * widths[fine] / widths[k]
+            unit[2 * fine : 2 * fine + 2, 2 * k : 2 * k + 2] = block
+        delay = 1 if src == "gc_vy" else 0  # gc_vx is updated before gc_vy
+        _signed(net, f"{src}_{dst}_turn0", src, dst, c0 * unit, delay)
+        steps = np.array([2 * fine, 2 * fine + 1])  # one tree per (latch, finest step)
+        a_idx = np.repeat(np.arange(m), 2)[:, None] * np.ones((1, 2 * L), np.int64)
+        b_idx = np.tile(steps, m)
+        w = np.tile(c1 * unit[steps], (m, 1))  # (2m trees, 2L posts)
+        for sign, part in (("exc", np.maximum(w, 0)), ("inh", np.maximum(-w, 0))):
+            net.add(Multiply(f"{src}_{dst}_turn_{sign}", dst, "hd_fine", a_idx, src, b_idx,
+                             a_weight=part, a_delay=1, b_delay=delay, sign=sign))  # fmt: skip
+
+
 def add_grid(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt, g = cfg.dt, cfg.grid
     L, n = len(g.spacings), g.n_side
@@ -71,9 +113,12 @@ def add_grid(net: Network, cfg: ConnectomeConfig) -> list[str]:
         a_idx = np.repeat(np.array([0, 1]), n_hd)[:, None] * np.ones((1, 2 * L), np.int64)
         b_idx = np.tile(np.arange(n_hd), 2)
         for sign, w in (("exc", np.vstack([exc, inh])), ("inh", np.vstack([inh, exc]))):
+            # the heading of the last tick: this tick's distance was covered before this
+            # tick's turn (measured: 2.7 vs 16 cm over 77 m of turning wall-following)
             net.add(Multiply(f"{name}_{sign}", name, "speed", a_idx, "hdc", b_idx,
-                             a_weight=w, sign=sign))  # fmt: skip
+                             a_weight=w, b_delay=1, sign=sign))  # fmt: skip
         net.add(Projection(f"{name}_partner", name, name, partner, delay=1))
+    _add_heading_correction(net, cfg)
     turns = np.kron(np.eye(L), np.ones((2, 2))) * g.turn_inhibition
     net.add(Projection("gc_turn_hold", "gc_vx", "gc_vy", turns, sign="inh"))
     net.add(Projection("gc_turn_give", "gc_vx", "gc_vy", turns, delay=1))

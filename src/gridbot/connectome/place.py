@@ -13,14 +13,14 @@
   the always-firing ``tonic`` cell (``tonic_pc``, gate relay1): a constant excitability
   gain that lowers its GC threshold, so PC1 fields are larger. Type: PC1 = holds a
   ``tonic_pc`` synapse, PC0 = holds GC synapses only. A PC fires where at least
-  ``pc0_fraction`` (PC0) or ``pc1_fraction`` (PC1) of the GC cells it learned are active.
+  ``pc0_fraction`` (PC0) or ``pc1_fraction`` (PC1) of the GC cells it learned are active,
+  each GC layer counted with its ``layer_weights`` share (a layer of weight 0 has no
+  GC -> PC projection).
   (One GC -> PC projection per layer instead of one per type halves the tick's dominant
   cost; see docs/connectome.md.)
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -33,25 +33,41 @@ from gridbot.errors import ValidationError
 BIG = 100.0
 
 
-def field_counts(cfg: ConnectomeConfig) -> tuple[int, int]:
-    """Active learned GC cells a PC0 / PC1 needs to fire."""
-    n_learned = len(cfg.grid.spacings) * len(disc_offsets(cfg.grid.bump_radius))
+def _scores(cfg: ConnectomeConfig) -> np.ndarray:
+    """Every value the weighted learned fraction can take (sorted): layer ``L`` adds
+    ``weight[L] * k / n_disc`` for ``k`` of its ``n_disc`` learned cells active."""
+    n = len(disc_offsets(cfg.grid.bump_radius))
+    vals = np.zeros(1)
+    for w in cfg.pc_layer_weights:
+        if w > 0:
+            vals = (vals[:, None] + w * np.arange(n + 1)[None, :] / n).ravel()
+    return np.unique(np.round(vals, 12))
+
+
+def field_cut(cfg: ConnectomeConfig, fraction: float) -> float:
+    """The firing cut for ``fraction``: halfway between the smallest achievable weighted
+    fraction >= ``fraction`` and the largest one below it (robust to rounding)."""
+    s = _scores(cfg)
+    above = s[s >= fraction - 1e-9]
+    below = s[s < above[0]] if above.size else s
+    hi = above[0] if above.size else s[-1]
+    return float((hi + below[-1]) / 2) if below.size else float(hi / 2)
+
+
+def field_weights(cfg: ConnectomeConfig) -> tuple[tuple[float, ...], float]:
+    """(GC -> PC wmax per GC layer, tonic -> PC1 wmax). The GC weights make a weighted
+    learned fraction of ``pc0_fraction`` fire a PC0; the tonic weight lowers that to
+    ``pc1_fraction`` for a PC1."""
     p = cfg.place
-    return tuple(max(1, math.ceil(f * n_learned - 1e-9))
-                 for f in (p.pc0_fraction, p.pc1_fraction))  # fmt: skip
-
-
-def field_weights(cfg: ConnectomeConfig) -> tuple[float, float]:
-    """(GC -> PC wmax, tonic -> PC1 wmax): the GC weight ``threshold / (c0 - 1/2)`` makes
-    ``c0`` active cells fire a PC0; the tonic weight lowers that to ``c1`` for a PC1."""
-    c0, c1 = field_counts(cfg)
-    if c1 > c0:
+    if p.pc1_fraction > p.pc0_fraction:
         raise ValidationError(
-            f"PlaceConfig.pc1_fraction: {cfg.place.pc1_fraction} gives PC1 fields smaller "
-            f"than PC0 ({cfg.place.pc0_fraction}); use pc1_fraction <= pc0_fraction"
+            f"PlaceConfig.pc1_fraction: {p.pc1_fraction} gives PC1 fields smaller "
+            f"than PC0 ({p.pc0_fraction}); use pc1_fraction <= pc0_fraction"
         )
-    w = cfg.place.threshold / (c0 - 0.5)
-    return w, cfg.place.threshold - (c1 - 0.5) * w
+    n = len(disc_offsets(cfg.grid.bump_radius))
+    c0, c1 = field_cut(cfg, p.pc0_fraction), field_cut(cfg, p.pc1_fraction)
+    scale = p.threshold / c0
+    return tuple(w * scale / n for w in cfg.pc_layer_weights), p.threshold * (1 - c1 / c0)
 
 
 def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
@@ -75,15 +91,61 @@ def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
                          b_delay=1, sign="inh"))  # fmt: skip
         net.add(Multiply(f"pc_drive_{r}", "pc", "token", i[None, :], r, [0], a_delay=1,
                          a_weight=2 * p.threshold))  # fmt: skip
-        net.add(Projection(f"pc_{r}", "pc", r, BIG, delay=1, sign="inh"))
+        typed = p.border_recruit_in_pc1 if r == "relay0" else p.general_recruit_in_pc0
+        if not typed:
+            net.add(Projection(f"pc_{r}", "pc", r, BIG, delay=1, sign="inh"))
+    extra = []
+    for r, k, typed in (("relay0", 0, p.border_recruit_in_pc1),
+                        ("relay1", 1, p.general_recruit_in_pc0)):  # fmt: skip
+        if typed:
+            extra += _type_tag(net, cfg, r, k)
     net.add(threshold_unit("relay", 1, dt))
     net.add(Projection("relay0_relay", "relay0", "relay", 1.0))
     net.add(Projection("relay1_relay", "relay1", "relay", 1.0))
+    if p.border_recruit_in_pc1 or p.general_recruit_in_pc0:
+        # refractory tick: the token moves one tick after a relay spike, so a relay firing
+        # on the next tick would drive the PC just recruited a second time (with typed
+        # inhibition the new PC does not block the other relay)
+        for r in ("relay0", "relay1"):
+            net.add(Projection(f"relay_{r}_refractory", "relay", r, BIG, delay=1, sign="inh"))
     w_gc, w_tonic = field_weights(cfg)
-    for gc in gc_names(cfg):
-        net.add(Projection(f"{gc}_pc", gc, "pc", 1.0, plasticity=STDP(
-            A=1.0, wmax=w_gc, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
+    for gc, w in zip(gc_names(cfg), w_gc, strict=True):
+        if w > 0:
+            net.add(Projection(f"{gc}_pc", gc, "pc", 1.0, plasticity=STDP(
+                A=1.0, wmax=w, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
     net.add(Population("tonic", 1, tau_m=dt, threshold=0.5, bias=1.0))  # fires every tick
     net.add(Projection("tonic_pc", "tonic", "pc", 1.0, plasticity=STDP(
         A=1.0, wmax=w_tonic, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
-    return ["relay0", "relay1", "relay", "token", "pc", "tonic"]
+    return ["relay0", "relay1", "relay", "token", "pc", "tonic", *extra]
+
+
+def _type_tag(net: Network, cfg: ConnectomeConfig, relay: str, k: int) -> list[str]:
+    """Recruitment of PC``k`` blocked by active PC``k`` only (``border_recruit_in_pc1`` for
+    PC0, ``general_recruit_in_pc0`` for PC1).
+
+    ``pc{k}_tag`` (1) learns a synapse from each PC on the tick ``relay`` recruits it
+    (one-shot STDP driven and gated by ``relay``), so afterwards it fires whenever a PC of
+    that type fires, and it inhibits ``relay`` next tick: a PC0 is recruited where the
+    border drive is on and no PC0 fires (also inside a PC1 field), a PC1 where the drive is
+    on and no PC1 fires. On that tick ``relay`` silences every other PC (``{relay}_pc``:
+    above the largest input a learned field can give, below the recruitment drive), so no
+    PC of the other type learns the tag or the GC pattern of that spot.
+    """
+    dt, p = cfg.dt, cfg.place
+    w_gc, w_tonic = field_weights(cfg)
+    n_disc = len(disc_offsets(cfg.grid.bump_radius))
+    most = n_disc * sum(w_gc) + w_tonic  # a PC1 at the full match of its learned cells
+    if most >= 2 * p.threshold:
+        raise ValidationError(
+            f"PlaceConfig: a learned field can drive a PC to {most:.3g} x threshold; typed "
+            f"recruitment (border_recruit_in_pc1 / general_recruit_in_pc0) needs less than 2 "
+            f"(raise pc0_fraction)"
+        )
+    tag = f"pc{k}_tag"
+    net.add(threshold_unit(tag, 1, dt))
+    net.add(Projection(f"{relay}_{tag}", relay, tag, 1.0))
+    net.add(Projection(f"pc_{tag}", "pc", tag, 1.0, plasticity=STDP(
+        A=1.0, wmax=1.0, tau_pre=0.0, start_empty=True, gate=relay)))  # fmt: skip
+    net.add(Projection(f"{tag}_{relay}", tag, relay, BIG, delay=1, sign="inh"))
+    net.add(Projection(f"{relay}_pc", relay, "pc", most / 2, sign="inh"))
+    return [tag]

@@ -8,7 +8,10 @@
   offset ``k - h``, absent outside the field of view).
 - ``bcv`` (36): visual border cells, ABC pooled in 10-degree sectors (fixed, OR).
 - ``bc`` (36): ``bcv`` (fixed) + ``pc`` (STDP, starts empty, gated by ``bcv``: a PC -> BC
-  synapse is only created or strengthened while vision reports that border).
+  synapse is only created or strengthened while vision reports that border). With
+  ``border.vision_overrides_recall`` (default) the recalled input counts only while
+  vision is silent (``seeing`` = any SBC, inhibits the recall): with vision the BCs say
+  what the camera sees, blind they say what the PCs recall.
 """
 
 from __future__ import annotations
@@ -18,6 +21,10 @@ import numpy as np
 from gridbot.connectome.config import ConnectomeConfig
 from gridbot.connectome.units import circular_diff, threshold_unit
 from gridbot.engine import STDP, Multiply, Network, Projection
+
+#: with ``border.vision_overrides_recall``: the hold on recalled BC input while vision
+#: reports scan points, in BC thresholds (recall from one PC is at most wmax / threshold = 2)
+RECALL_HOLD = 40.0
 
 
 def sbc_index(band, offset_deg, cfg: ConnectomeConfig):
@@ -51,8 +58,18 @@ def add_sensory(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(threshold_unit("bcv", b.n_directions, dt))
     net.add(Projection("abc_bcv", "abc", "bcv", sector_members(n_hd, b.n_directions)))
     net.add(threshold_unit("bc", b.n_directions, dt, threshold=b.threshold))
-    net.add(Projection("bcv_bc", "bcv", "bc", np.eye(b.n_directions) * 2 * b.threshold))
-    return ["sbc", "abc", "bcv", "bc"]
+    if not b.vision_overrides_recall:
+        net.add(Projection("bcv_bc", "bcv", "bc", np.eye(b.n_directions) * 2 * b.threshold))
+        return ["sbc", "abc", "bcv", "bc"]
+    # "seeing" fires while any SBC reports a scan point: it holds the recalled input below
+    # threshold (RECALL_HOLD > the most that the active PCs can give), and the visual
+    # border cells come through with the same margin on top
+    net.add(threshold_unit("seeing", 1, dt))
+    net.add(Projection("sbc_seeing", "sbc", "seeing", 1.0))
+    net.add(Projection("seeing_bc", "seeing", "bc", RECALL_HOLD * b.threshold, sign="inh"))
+    w = (2 + RECALL_HOLD) * b.threshold
+    net.add(Projection("bcv_bc", "bcv", "bc", np.eye(b.n_directions) * w))
+    return ["sbc", "abc", "bcv", "bc", "seeing"]
 
 
 def add_border_learning(net: Network, cfg: ConnectomeConfig) -> list[str]:
@@ -70,13 +87,16 @@ def add_border_learning(net: Network, cfg: ConnectomeConfig) -> list[str]:
         net.add(Projection("pc_bc", "pc", "bc", 1.0, plasticity=STDP(
             A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bcv")))  # fmt: skip
         return []
-    net.add(threshold_unit("pc1_tag", 1, dt))
-    net.add(Projection("relay1_pc1_tag", "relay1", "pc1_tag", 1.0))
-    net.add(Projection("pc_pc1_tag", "pc", "pc1_tag", 1.0, plasticity=STDP(
-        A=1.0, wmax=1.0, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
+    added = []
+    if "pc1_tag" not in net.populations:  # (typed PC1 recruitment makes the same cell)
+        added = ["pc1_tag"]
+        net.add(threshold_unit("pc1_tag", 1, dt))
+        net.add(Projection("relay1_pc1_tag", "relay1", "pc1_tag", 1.0))
+        net.add(Projection("pc_pc1_tag", "pc", "pc1_tag", 1.0, plasticity=STDP(
+            A=1.0, wmax=1.0, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
     net.add(threshold_unit("bc_gate", b.n_directions, dt))
     net.add(Projection("bcv_bc_gate", "bcv", "bc_gate", np.eye(b.n_directions)))
     net.add(Projection("pc1_tag_bc_gate", "pc1_tag", "bc_gate", 100.0, sign="inh"))
     net.add(Projection("pc_bc", "pc", "bc", 1.0, plasticity=STDP(
         A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bc_gate")))  # fmt: skip
-    return ["pc1_tag", "bc_gate"]
+    return [*added, "bc_gate"]

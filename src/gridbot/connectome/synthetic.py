@@ -88,3 +88,12 @@ def lawnmower(box: Box, spacing: float = 0.25, margin: float = 0.2, start_headin
         segs.append((((90 - heading + 180) % 360) - 180, spacing))
         heading, y, k = 90.0, y + spacing, k + 1
     return (x_a, box.y0 + margin, start_heading), segs
+
+
+def lawnmower_path(
+    box: Box, dt: float = 0.01, spacing: float = 0.25, margin: float = 0.2, v: float = 0.2
+) -> tuple[tuple[float, float, float], np.ndarray, np.ndarray, np.ndarray]:
+    """``(start, vs, ws, poses)``: a boustrophedon's odometry and its exact poses."""
+    start, segs = lawnmower(box, spacing=spacing, margin=margin)
+    vs, ws = segments_odometry(segs, dt=dt, v=v)
+    return start, vs, ws, integrate(start, vs, ws, dt=dt)

@@ -163,13 +163,16 @@ class Agent:
         )
 
     def _score_blind(self, raw: Any, true: np.ndarray, counters: Any) -> None:
-        """Recalled BCs now against what vision would have given (true scan, true heading)."""
-        near = raw.scan < self.border_near_m
+        """Recalled BCs now against what vision would have given (true scan, true heading),
+        compared in the directions the camera covers (vision says nothing about the rest)."""
+        width = 360.0 / self.n_bc
+        deg = (math.degrees(true[2]) + self._ray_deg) % 360.0
+        bins = (deg // width).astype(np.int64) % self.n_bc
+        seen = np.zeros(self.n_bc, bool)
+        seen[bins] = True
         truth = np.zeros(self.n_bc, bool)
-        if near.any():
-            deg = (math.degrees(true[2]) + self._ray_deg[near]) % 360.0
-            truth[(deg // (360.0 / self.n_bc)).astype(np.int64) % self.n_bc] = True
-        rec = self._spiked[self._sl["bc"]]
+        truth[bins[raw.scan < self.border_near_m]] = True
+        rec = self._spiked[self._sl["bc"]] & seen
         counters.blind_tp += int((rec & truth).sum())
         counters.blind_fp += int((rec & ~truth).sum())
         counters.blind_fn += int((~rec & truth).sum())

@@ -95,6 +95,17 @@ class Strategy:
         raise NotImplementedError
 
     # helpers shared by the strategies
+    @staticmethod
+    def _clearance(act: Activity) -> np.ndarray:
+        """Per SDC direction, the angle (degrees) to the nearest firing BC (180: none)."""
+        n = act.bc.size
+        if not act.bc.any():
+            return np.full(N_DIRECTIONS, 180.0)
+        bc_deg = (np.flatnonzero(act.bc) + 0.5) * 360.0 / n  # bin centres
+        d_deg = np.arange(N_DIRECTIONS) * 360.0 / N_DIRECTIONS
+        diff = np.abs((d_deg[:, None] - bc_deg[None, :] + 180.0) % 360.0 - 180.0)
+        return diff.min(axis=1)
+
     def _silent_for(self, act: Activity, d: int) -> int:
         """Ticks the SDC of direction ``d`` has been silent while driven."""
         s = self.state
@@ -120,8 +131,13 @@ class WallFollow(Strategy):
     that still sees (read from SBC activity, not from the fault).
     """
 
-    probe_after: int = 400
+    probe_after: int = 60
     outer_corner_ticks: int = 250
+    #: PC1 recruitment drive (paper §6.2: "a PC1 was generated when the robot entered a
+    #: location where no PC was activated", in every stage with vision)
+    recruit: float = 1.0
+    #: the stage has vision (blind, a probe also ends where a PC0 fires)
+    vision: bool = True
     adapt_after: int = 3000
     adapt_min: int = 50
 
@@ -158,14 +174,16 @@ class WallFollow(Strategy):
         else:  # probe towards the wall side
             w = (d + side) % 8
             s["moved"] = s.get("moved", 0) + int(act.lmc)
-            if act.pc_recruited or act.pc0_active or act.border_near:
+            # the wall is seen (a PC0 is recruited there if none fires); blind, a PC0 of
+            # the learned route is as good as seeing the wall
+            if act.border_near or (not self.vision and act.pc0_active):
                 s.update(mode="follow", t=0, lost=0)
             elif s["moved"] >= self.outer_corner_ticks:
                 s.update(d=w, mode="follow", t=0, lost=0)  # outer corner: turn towards
             elif self._silent_for(act, w) >= self.blocked_ticks:
                 s.update(mode="follow", t=0, lost=0)
-            return Decision(_one_hot(w), 0.0)
-        return Decision(_one_hot(s["d"]), 0.0)
+            return Decision(_one_hot(w), self.recruit)
+        return Decision(_one_hot(s["d"]), self.recruit)
 
 
 @dataclass
@@ -181,7 +199,7 @@ class Explore(Strategy):
     mean_run_ticks: float = 800.0
     recruit: float = 1.0
     #: the recruitment drive is on one tick in ``recruit_every`` (1: always on)
-    recruit_every: int = 300
+    recruit_every: int = 1
 
     def _new_direction(self, exclude: int | None = None) -> int:
         choices = [k for k in range(N_DIRECTIONS) if k != exclude]
@@ -221,11 +239,18 @@ class Blind(Explore):
     """
 
     outside_ticks: int = 40
+    #: leave / never pick a direction within this angle of a recalled border (the SDC
+    #: layer blocks only within ``step.block_deg``; a disc robot passing a wall end at
+    #: its side needs more: measured, docs/experiment.md)
+    avoid_deg: float = 60.0
     recruit: float = 0.0
     #: a retrace goes back at most ``retrace`` x the excursion (+ 5 ticks) looking for a PC
     retrace: float = 2.0
     #: when a retrace ends without a PC firing, stop instead of wandering on
     stop_when_lost: bool = True
+
+    def _clear_direction(self, clear: np.ndarray, exclude: int | None = None) -> int:
+        return _pick(self.rng, clear, self.avoid_deg, exclude)
 
     def decide(self, act: Activity) -> Decision:
         s = self.state
@@ -245,11 +270,15 @@ class Blind(Explore):
             if s["out"] >= self.outside_ticks:  # left the map: retrace the excursion
                 back_left = int(self.retrace * s["out"]) + 5
                 s.update(mode="back", back=(s["d"] + 4) % 8, back_left=back_left, led_out=s["d"])
-            elif s["left"] <= 0 or self._silent_for(act, s["d"]) >= self.blocked_ticks:
-                s.update(
-                    d=self._new_direction(exclude=s["d"]),
-                    left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
-                )
+            else:
+                clear = self._clearance(act)
+                near_wall = clear[s["d"]] < self.avoid_deg
+                if (s["left"] <= 0 or near_wall
+                        or self._silent_for(act, s["d"]) >= self.blocked_ticks):  # fmt: skip
+                    s.update(
+                        d=self._clear_direction(clear, exclude=s["d"]),
+                        left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
+                    )
         if s["mode"] == "back":
             s["back_left"] -= int(act.lmc)
             blocked = self._silent_for(act, s["back"]) >= self.blocked_ticks
@@ -259,7 +288,7 @@ class Blind(Explore):
                 s.update(
                     mode="go",
                     out=0,
-                    d=self._new_direction(exclude=s["led_out"]),
+                    d=self._clear_direction(self._clearance(act), exclude=s["led_out"]),
                     left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                 )
             else:
@@ -272,6 +301,21 @@ class Blind(Explore):
         return Decision(_one_hot(s["d"]), self.recruit)
 
 
-def make_strategy(name: str, seed: int) -> Strategy:
+def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude) -> int:
+    """A random direction at least ``avoid`` degrees from every recalled border (not
+    ``exclude``); if there is none, the clearest one."""
+    ok = [k for k in range(N_DIRECTIONS) if k != exclude and clear[k] >= avoid]
+    if ok:
+        return int(rng.choice(ok))
+    return int(np.argmax(clear))
+
+
+def make_strategy(name: str, seed: int, vision: bool = True) -> Strategy:
+    """The strategy ``name``; without vision it never asks for recruitment (the map is
+    what was learned with vision)."""
     table = {"wall_follow": WallFollow, "explore": Explore, "blind": Blind}
-    return table[name](seed=seed)
+    cls = table[name]
+    kw: dict = {} if vision else {"recruit": 0.0}
+    if cls is WallFollow:
+        kw["vision"] = vision
+    return cls(seed=seed, **kw)

@@ -70,7 +70,8 @@ class Run:
         self.counters = Counters(collisions={s.name: 0 for s in protocol.stages})
         self.tick = 0
         self.strategies: list[Strategy] = [
-            make_strategy(s.strategy, derive_int(seed, "decision", s.name)) for s in protocol.stages
+            make_strategy(s.strategy, derive_int(seed, "decision", s.name), s.vision)
+            for s in protocol.stages
         ]
         self.wall_seconds = 0.0
         self.recorder: Recorder | None = None

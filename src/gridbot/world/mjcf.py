@@ -36,6 +36,10 @@ class PhysicsOptions:
     timestep: float = 0.01  # s of physics per mj_step
     substeps: int = 1  # mj_step calls per 10 ms tick: timestep * substeps must be 0.01
     servo_time_constant: float = 0.03  # s, velocity servo response (kv = mass / tau)
+    #: s, the lateral (body-frame y) servo that holds the sideways velocity at zero: the
+    #: robot is non-holonomic like a differential drive; with the old world-frame x/y
+    #: servos the velocity lagged the heading in arcs and slipped sideways (docs/world.md)
+    lateral_time_constant: float = 0.002
     max_force: float = 20.0  # N, per slide servo (bounds the push into a wall)
     max_torque: float = 1.0  # N m, yaw servo
     solref: tuple[float, float] = (0.02, 1.0)  # contact time constant (s), damping ratio
@@ -66,6 +70,7 @@ def build_mjcf(maze: Maze, options: PhysicsOptions | None = None) -> str:
     half = max(xmax - xmin, ymax - ymin) / 2 + 1.0
     inertia_z = 0.5 * r.mass * r.radius**2
     kv = r.mass / o.servo_time_constant
+    kv_lat = r.mass / o.lateral_time_constant
     kv_yaw = inertia_z / o.servo_time_constant
     force = _f(-o.max_force, o.max_force)
     contact = (
@@ -142,13 +147,17 @@ def build_mjcf(maze: Maze, options: PhysicsOptions | None = None) -> str:
         f'pos="{_f(r.radius * 0.7, 0, r.height + 0.01)}" group="{ROBOT_GROUP}" '
         'rgba="0.9 0.9 0.9 1"/>',
         f'      <site name="scan" pos="0 0 {o.scan_height:.9g}"/>',
+        '      <site name="centre" pos="0 0 0"/>',
         f'      <camera name="rgbd" pos="0 0 {o.scan_height:.9g}" xyaxes="0 -1 0 0 0 1" '
         f'fovy="{fovy}"/>',
         "    </body>",
         "  </worldbody>",
         "  <actuator>",
-        f'    <velocity name="vx" joint="x" kv="{kv:.9g}" forcerange="{force}"/>',
-        f'    <velocity name="vy" joint="y" kv="{kv:.9g}" forcerange="{force}"/>',
+        # body-frame servos through the robot's centre site: forward speed, sideways hold
+        f'    <velocity name="forward" site="centre" gear="1 0 0 0 0 0" kv="{kv:.9g}" '
+        f'forcerange="{force}"/>',
+        f'    <velocity name="lateral" site="centre" gear="0 1 0 0 0 0" kv="{kv_lat:.9g}" '
+        f'forcerange="{force}"/>',
         f'    <velocity name="wz" joint="yaw" kv="{kv_yaw:.9g}" '
         f'forcerange="{_f(-o.max_torque, o.max_torque)}"/>',
         "  </actuator>",

@@ -113,10 +113,9 @@ class MazeWorld:
         if clipped:
             self.clip_count += 1
         m, d = self.model, self.data
-        heading = d.qpos[2]
         ctrl = d.ctrl
-        ctrl[0] = vc * math.cos(heading)
-        ctrl[1] = vc * math.sin(heading)
+        ctrl[0] = vc  # forward speed (body frame)
+        ctrl[1] = 0.0  # no sideways motion
         ctrl[2] = wc
         for _ in range(self.physics.substeps):
             mujoco.mj_step2(m, d)  # actuation, constraints, integration
