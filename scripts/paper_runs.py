@@ -1,10 +1,12 @@
 """Run the paper's protocol for several seeds and conditions and tabulate the reports.
 
     .venv/bin/python scripts/paper_runs.py --out runs/paper [--quick] [--jobs 2]
+    .venv/bin/python scripts/paper_runs.py --out runs/paper --table-only
 
 Conditions: noiseless odometry (seeds 1, 2, 3), Gaussian odometry noise (seed 1) and half
 of the field of view dead during the stages with vision (seed 1). Each run is a
 ``gridbot run`` subprocess (one core each); the table goes to ``OUT/summary.md``.
+``--table-only`` tabulates the run folders already in ``OUT`` without running anything.
 """
 
 from __future__ import annotations
@@ -38,8 +40,10 @@ def run(out: Path, name: str, args: list[str], quick: bool) -> dict:
 def row(name: str, r: dict) -> str:
     c = r["collisions"]
     goals = sum(r["goal_recall"].values())
+    path = " / ".join(f"{s['distance_m']:.0f}" for s in r["stages"])
     return (
         f"| {name} | {r['pc0']} | {r['pc1']} | {' / '.join(str(v) for v in c.values())} | "
+        f"{path} | "
         f"{r['coverage']:.3f} | {r['map_precision']:.3f} / {r['map_recall']:.3f} | "
         f"{r['blind_bc_agreement']['precision']:.3f} / {r['blind_bc_agreement']['recall']:.3f} | "
         f"{goals}/4 | {r['heading_error_deg']['final']:.2f} | "
@@ -54,16 +58,22 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", nargs="*", help="condition names to run")
+    ap.add_argument("--table-only", action="store_true", help="tabulate existing runs in OUT")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     todo = [c for c in CONDITIONS if not a.only or c[0] in a.only]
-    with ThreadPoolExecutor(a.jobs) as pool:
-        reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick), todo))
+    if a.table_only:
+        todo = [c for c in todo if (out / c[0] / "report.json").exists()]
+        reports = [json.loads((out / c[0] / "report.json").read_text()) for c in todo]
+    else:
+        with ThreadPoolExecutor(a.jobs) as pool:
+            reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick), todo))
     lines = [
-        "| run | PC0 | PC1 | collisions (per stage) | coverage | map P / R | blind BC P / R "
-        "| goals | heading err final (°) | position err final / max (m) | wall time |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| run | PC0 | PC1 | collisions (per stage) | path per stage (m) | coverage | map P / R "
+        "| blind BC P / R | goals | heading err final (°) | position err final / max (m) "
+        "| wall time |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     lines += [row(name, r) for (name, _), r in zip(todo, reports, strict=True)]
     (out / "summary.md").write_text("\n".join(lines) + "\n")

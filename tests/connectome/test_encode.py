@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from gridbot.connectome import Brain
 from gridbot.connectome.encode import Encoder
 from gridbot.connectome.sensory import sbc_index
 from gridbot.errors import ValidationError
@@ -73,3 +74,25 @@ def test_reset_forgets_the_last_drive(brain):
     brain.reset(heading_deg=0.0)
     assert not brain.sim.voltage("sdc").any() and not brain.spikes("sdc").any()
     assert not brain.spikes("relay1").any() and brain.position().tolist() == [0.0, 0.0]
+
+
+def test_step_writes_the_same_ports_as_port_values(conn):
+    """``Brain.step`` (currents written straight into the ports) and
+    ``step_ports(port_values(...))`` give the same network, tick by tick."""
+    from gridbot.connectome.synthetic import Box
+
+    a, b = Brain(conn, seed=3), Brain(conn, seed=3)
+    a.reset(30.0, (0.5, 1.0))
+    b.reset(30.0, (0.5, 1.0))
+    rng = np.random.default_rng(1)
+    box = Box(goals=((0.0, 1.0, 0.0, 2.0, 0), (4.0, 1.0, 4.0, 2.0, 1)))
+    angles = a.encoder.ray_angles_deg
+    for k in range(400):
+        pose = np.array([1 + 2 * rng.random(), 0.5 + 2 * rng.random(), 360 * rng.random()])
+        scan, colour = box.scan(pose, angles)
+        scan = np.where(rng.random(scan.size) < 0.1, np.nan, scan)
+        args = (scan, colour, (0.25 * rng.random(), 0.8 * rng.normal()), rng.random(8),
+                float(rng.random() < 0.3))  # fmt: skip
+        assert a.step_ports(a.port_values(*args)) == b.step(*args), k
+        assert np.array_equal(a.sim.built.spiked, b.sim.built.spiked), k
+        assert np.array_equal(a.sim.built.v, b.sim.built.v), k

@@ -172,11 +172,7 @@ class Brain:
         """The input-port currents of one tick (encoders applied; clipping counted)."""
         enc = self.encoder
         d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
-        dd = np.zeros(self.n_sdc) if decision_drive is None else np.asarray(decision_drive, float)
-        if dd.shape != (self.n_sdc,) or not np.all(np.isfinite(dd)):
-            raise ValidationError(
-                f"Brain.step: decision_drive must be {self.n_sdc} finite numbers (got {dd!r})"
-            )
+        dd = self._drive(decision_drive)
         rec = float(recruit_drive)
         if not math.isfinite(rec):
             raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
@@ -206,11 +202,39 @@ class Brain:
 
     def step(self, scan: np.ndarray, colour: np.ndarray, odometry, decision_drive=None,
              recruit_drive: float = 0.0) -> tuple[float, float]:  # fmt: skip
-        """One 10 ms tick; returns the motor command ``(v, omega)``."""
+        """One 10 ms tick; returns the motor command ``(v, omega)``. Writes the same
+        currents as :meth:`port_values` straight into the input ports."""
         if not self._ready:
             raise SimulationError("Brain.step: call reset(heading_deg, position) first")
-        return self.step_ports(self.port_values(scan, colour, odometry, decision_drive,
-                                                recruit_drive))  # fmt: skip
+        enc, ext, sl = self.encoder, self._ext, self._sl
+        d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
+        dd = self._drive(decision_drive)
+        rec = float(recruit_drive)
+        if not math.isfinite(rec):
+            raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
+        st = self.conn.config.step
+        ext[sl["speed"]] = d
+        ext[sl["rot"]] = rot
+        if self._fine:
+            ext[sl["rot_fine"]].reshape(-1, 2)[:] = rot
+        enc.scan_into(scan, ext[sl["sbc"]])
+        enc.colour_into(colour, scan, ext[sl["gdc"]])
+        np.multiply(dd, st.drive_gain, out=ext[sl["sdc_race"]])
+        np.multiply(dd, st.hold_drive, out=ext[sl["sdc"]])
+        ext[self._i_relay1] = rec
+        self.sim.step(None)
+        self._after_tick()
+        return self.command()
+
+    def _drive(self, decision_drive) -> np.ndarray:
+        if decision_drive is None:
+            return np.zeros(self.n_sdc)
+        dd = np.asarray(decision_drive, float)
+        if dd.shape != (self.n_sdc,) or not np.isfinite(dd).all():
+            raise ValidationError(
+                f"Brain.step: decision_drive must be {self.n_sdc} finite numbers (got {dd!r})"
+            )
+        return dd
 
     def _after_tick(self) -> None:
         sp = self._spiked

@@ -11,10 +11,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 
 from gridbot.connectome.grid import cell_index
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
-from gridbot.connectome.units import circular_diff
 
 if TYPE_CHECKING:
     from gridbot.connectome.connectome import Connectome
@@ -40,23 +40,15 @@ def heading_deg(conn: Connectome, sim: Simulator) -> float:
 
 
 def grid_phases(conn: Connectome, sim: Simulator) -> np.ndarray:
-    """``(L, 2)`` continuous bump position of each GC layer, in cells (mod n_side)."""
-    n, L = conn.n_side, len(conn.gc_layers)
-    vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
-    sx, sy = sim.spikes("gc_vx"), sim.spikes("gc_vy")
-    K = conn.config.grid.turn_inhibition
-    out = np.full((L, 2), np.nan)
-    for k, name in enumerate(conn.gc_layers):
-        active = np.flatnonzero(sim.spikes(name))
-        if active.size == 0:
-            continue
-        ix, iy = np.divmod(active, n)
-        cx, cy = round(_circ_centre(ix, n)) % n, round(_circ_centre(iy, n)) % n
-        rx = vx[2 * k] + (1.0 if sx[2 * k + 1] else 0.0)
-        ry = vy[2 * k] + (1.0 if sy[2 * k + 1] else 0.0)
-        if sx[2 * k] or sx[2 * k + 1]:
-            ry += K  # held this tick, given back next tick
-        out[k] = ((cx + rx - 0.5) % n, (cy + ry - 0.5) % n)
+    """``(L, 2)`` continuous bump position of each GC layer, in cells (mod n_side): the
+    circular centre of the active cells rounded to a cell, plus the velocity integrator's
+    charge (and its partner's, due next tick; y is held while x shifts); NaN for a layer
+    with no active cell."""
+    spk = np.concatenate([sim.spikes(name) for name in conn.gc_layers])
+    out = np.empty((len(conn.gc_layers), 2))
+    _phases(spk, conn.n_side, sim.voltage("gc_vx"), sim.voltage("gc_vy"),
+            sim.spikes("gc_vx"), sim.spikes("gc_vy"), float(conn.config.grid.turn_inhibition),
+            out)  # fmt: skip
     return out
 
 
@@ -64,20 +56,59 @@ def combine_phases(conn: Connectome, phases: np.ndarray, centre=(0.0, 0.0)) -> n
     """Position (m) from per-layer phases: the finest layer's reading, unwrapped by the
     candidate that best agrees with the coarser layers, searched over the unique range
     centred on ``centre``."""
-    n, width, lam = conn.n_side, conn.gc_width, conn.gc_spacing
-    R = conn.unique_range()
     out = np.empty(2)
-    for ax in range(2):
-        p0 = phases[0, ax] * width[0]
-        lo = centre[ax] - R / 2
-        k0 = np.ceil((lo - p0) / lam[0])
-        cand = p0 + (k0 + np.arange(int(np.ceil(R / lam[0])) + 1)) * lam[0]
-        cost = np.zeros(cand.size)
-        for L in range(1, len(width)):
-            d = circular_diff(cand[:, None] / width[L], phases[L, ax], period=n)[:, 0]
-            cost += (d * width[L]) ** 2
-        out[ax] = cand[np.argmin(cost)]
+    _combine(np.ascontiguousarray(phases, dtype=float), conn.n_side,
+             np.asarray(conn.gc_width, float), np.asarray(conn.gc_spacing, float),
+             conn.unique_range(), float(centre[0]), float(centre[1]), out)  # fmt: skip
     return out
+
+
+@njit(cache=True, nogil=True)
+def _phases(spk, n, vx, vy, sx, sy, K, out):  # pragma: no cover
+    nn = n * n
+    two_pi = 2.0 * np.pi
+    for k in range(out.shape[0]):
+        cx = sxn = cy = syn = 0.0
+        count = 0
+        for i in range(nn):
+            if spk[k * nn + i]:
+                ix, iy = i // n, i % n
+                cx += np.cos(two_pi * ix / n)
+                sxn += np.sin(two_pi * ix / n)
+                cy += np.cos(two_pi * iy / n)
+                syn += np.sin(two_pi * iy / n)
+                count += 1
+        if count == 0:
+            out[k, 0] = out[k, 1] = np.nan
+            continue
+        bx = np.round(np.arctan2(sxn, cx) * n / two_pi)
+        by = np.round(np.arctan2(syn, cy) * n / two_pi)
+        rx = vx[2 * k] + (1.0 if sx[2 * k + 1] else 0.0)
+        ry = vy[2 * k] + (1.0 if sy[2 * k + 1] else 0.0)
+        if sx[2 * k] or sx[2 * k + 1]:
+            ry += K
+        out[k, 0] = (bx + rx - 0.5) % n
+        out[k, 1] = (by + ry - 0.5) % n
+
+
+@njit(cache=True, nogil=True)
+def _combine(phases, n, width, lam, R, c0, c1, out):  # pragma: no cover
+    n_cand = int(np.ceil(R / lam[0])) + 1
+    half = n / 2.0
+    for ax in range(2):
+        c = c0 if ax == 0 else c1
+        p0 = phases[0, ax] * width[0]
+        k0 = np.ceil((c - R / 2 - p0) / lam[0])
+        best, best_cost = 0.0, np.inf
+        for j in range(n_cand):
+            cand = p0 + (k0 + j) * lam[0]
+            cost = 0.0
+            for L in range(1, width.size):
+                d = (cand / width[L] - phases[L, ax] + half) % n - half
+                cost += (d * width[L]) ** 2
+            if cost < best_cost:  # first minimum, as argmin
+                best, best_cost = cand, cost
+        out[ax] = best
 
 
 def position(conn: Connectome, sim: Simulator, centre=(0.0, 0.0)) -> np.ndarray:

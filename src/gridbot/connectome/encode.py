@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 
 from gridbot.errors import ValidationError
 
@@ -65,6 +66,7 @@ class Encoder:
         self.delta = cfg.odometry.distance_per_spike
         self.deg_per_spike = 360.0 / cfg.head_direction.n_cells
         self.stats = EncoderStats()
+        self._no_scan = np.zeros(self.ray_angles_deg.size)  # "every ray valid"
 
     def reset(self) -> None:
         self.stats = EncoderStats()
@@ -78,25 +80,29 @@ class Encoder:
 
     def scan(self, scan: np.ndarray) -> np.ndarray:
         """SBC currents: 1 for every (band, offset) bin holding a scan point."""
+        out = np.zeros(self.n_sbc)
+        self.scan_into(scan, out)
+        return out
+
+    def scan_into(self, scan: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`scan` written into ``out`` (zeroed first; e.g. the port's slice)."""
         r = np.asarray(scan, dtype=float)
         self._check(r, "scan")
-        # 0: below range, 1..n_bands: in band - 1, n_bands + 1: above range, inf or NaN
-        b = np.searchsorted(self._search, r, side="right")
-        ok = (b >= 1) & (b <= self._n_bands) & self._in_fov
-        out = np.zeros(self.n_sbc)
-        out[((b - 1) * self.n_offsets + self._offset)[ok]] = 1.0
-        return out
+        _scan_bins(r, self._search, self._n_bands, self._in_fov, self._offset,
+                   self.n_offsets, out)  # fmt: skip
 
     def colour(self, colour: np.ndarray, scan: np.ndarray | None = None) -> np.ndarray:
         """GDC currents: 1 for each goal colour seen on some (valid) ray."""
+        out = np.zeros(self.n_colours)
+        self.colour_into(colour, scan, out)
+        return out
+
+    def colour_into(self, colour: np.ndarray, scan: np.ndarray | None, out: np.ndarray) -> None:
+        """:meth:`colour` written into ``out`` (zeroed first)."""
         c = np.asarray(colour)
         self._check(c, "colour")
-        ok = (c >= 0) & (c < self.n_colours)
-        if scan is not None:
-            ok &= np.isfinite(np.asarray(scan, dtype=float))
-        out = np.zeros(self.n_colours)
-        out[c[ok].astype(np.int64)] = 1.0
-        return out
+        r = self._no_scan if scan is None else np.asarray(scan, dtype=float)
+        _colour_bins(c.astype(np.int64, copy=False), r, self.n_colours, out)
 
     def odometry(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """``(speed currents [FWD, BACK], rot currents [CW, CCW])``, clipped to one spike
@@ -121,3 +127,30 @@ class Encoder:
             st.lost_turn_deg += abs(turn - clipped)
             turn = clipped
         return np.array([d, -d]), np.array([-turn, turn])
+
+
+@njit(cache=True, nogil=True)
+def _scan_bins(r, search, n_bands, in_fov, offset, n_offsets, out):  # pragma: no cover
+    """``out[(band) * n_offsets + offset] = 1`` for every ray in some band (NaN, inf,
+    below the first edge or outside the FOV: none); ``search`` are the band edges with
+    the last one nudged up, so ``band = #(edges <= r) - 1`` as ``searchsorted(right)``."""
+    out[:] = 0.0
+    n_edges = search.size
+    for i in range(r.size):
+        x = r[i]
+        if not np.isfinite(x) or not in_fov[i]:
+            continue
+        b = 0
+        while b < n_edges and search[b] <= x:
+            b += 1
+        if 1 <= b <= n_bands:
+            out[(b - 1) * n_offsets + offset[i]] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _colour_bins(c, r, n_colours, out):  # pragma: no cover
+    """``out[c] = 1`` for each ray with a goal colour and a finite range."""
+    out[:] = 0.0
+    for i in range(c.size):
+        if 0 <= c[i] < n_colours and np.isfinite(r[i]):
+            out[c[i]] = 1.0

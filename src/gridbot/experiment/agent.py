@@ -17,6 +17,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from gridbot.connectome import Brain, Connectome, decode
 from gridbot.experiment.decision import Activity, Decision, Strategy
@@ -131,8 +132,12 @@ class Agent:
         buf.commit()
         if tick % self.decode_every == 0:
             pos = brain.position()
-            rec.append("decoded/tick", tick)
-            rec.append("decoded/pose", (pos[0], pos[1], self.brain.heading_deg()))
+            dt_buf, pose_buf = rec.buffer("decoded/tick"), rec.buffer("decoded/pose")
+            dt_buf.buf[dt_buf.n] = tick
+            dt_buf.commit()
+            row = pose_buf.row()
+            row[0], row[1], row[2] = pos[0], pos[1], brain.heading_deg()
+            pose_buf.commit()
         rec.events("spikes", tick, np.flatnonzero(self._spiked))
         if raw.new_collisions:
             counters.collisions[stage.name] += 1
@@ -146,7 +151,7 @@ class Agent:
         n_events = len(self.brain.recruitment.events)
         recruited = n_events > self._n_events
         self._n_events = n_events
-        active = self.brain.pc_types[sp[sl["pc"]]]
+        active = self.brain.pc_types[np.flatnonzero(sp[sl["pc"]])]
         near = sp[sl["sbc"]][: self._n_near]
         return Activity(
             tick=tick,
@@ -165,17 +170,11 @@ class Agent:
     def _score_blind(self, raw: Any, true: np.ndarray, counters: Any) -> None:
         """Recalled BCs now against what vision would have given (true scan, true heading),
         compared in the directions the camera covers (vision says nothing about the rest)."""
-        width = 360.0 / self.n_bc
-        deg = (math.degrees(true[2]) + self._ray_deg) % 360.0
-        bins = (deg // width).astype(np.int64) % self.n_bc
-        seen = np.zeros(self.n_bc, bool)
-        seen[bins] = True
-        truth = np.zeros(self.n_bc, bool)
-        truth[bins[raw.scan < self.border_near_m]] = True
-        rec = self._spiked[self._sl["bc"]] & seen
-        counters.blind_tp += int((rec & truth).sum())
-        counters.blind_fp += int((rec & ~truth).sum())
-        counters.blind_fn += int((~rec & truth).sum())
+        tp, fp, fn = _blind_agreement(math.degrees(true[2]), self._ray_deg, raw.scan,
+                                      self.border_near_m, self._spiked[self._sl["bc"]])  # fmt: skip
+        counters.blind_tp += tp
+        counters.blind_fp += fp
+        counters.blind_fn += fn
 
     # ---- state --------------------------------------------------------------------------
     def get_state(self) -> dict:
@@ -248,3 +247,31 @@ class Agent:
         for t, pc, _ in self.brain.recruitment.events:  # analysis only, once per run
             recruit_tick[pc] = t
         return centres, radii, types[pcs], recruit_tick[pcs]
+
+
+@njit(cache=True, nogil=True)
+def _blind_agreement(heading_deg, ray_deg, scan, near_m, bc):  # pragma: no cover
+    """``(tp, fp, fn)`` of the BC spikes ``bc`` against the walls the scan sees nearer
+    than ``near_m``, over the BC directions the rays cover (10° bins of true heading +
+    ray angle)."""
+    n = bc.size
+    width = 360.0 / n
+    seen = np.zeros(n, np.bool_)
+    truth = np.zeros(n, np.bool_)
+    for i in range(ray_deg.size):
+        b = int(((heading_deg + ray_deg[i]) % 360.0) // width) % n
+        seen[b] = True
+        if scan[i] < near_m:
+            truth[b] = True
+    tp = fp = fn = 0
+    for b in range(n):
+        if not seen[b]:
+            continue
+        if bc[b]:
+            if truth[b]:
+                tp += 1
+            else:
+                fp += 1
+        elif truth[b]:
+            fn += 1
+    return tp, fp, fn

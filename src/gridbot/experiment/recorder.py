@@ -63,7 +63,7 @@ class _Buffer:
 class Recorder:
     """Append-only recording in an HDF5 file (``mode="w"`` new, ``"a"`` continue)."""
 
-    def __init__(self, path: str | Path, mode: str = "w", flush_every: int = 4096):
+    def __init__(self, path: str | Path, mode: str = "w", flush_every: int = 65536):
         self.path = Path(path)
         self.file = h5py.File(self.path, mode)
         self.flush_every = int(flush_every)

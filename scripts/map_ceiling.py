@@ -1,0 +1,72 @@
+"""How good can the border map of a finished run be, given its place fields?
+
+    .venv/bin/python scripts/map_ceiling.py RUN_DIR [RUN_DIR ...]
+
+Loads each run's final checkpoint and scores the border map the way ``report.json`` does
+(``metrics.map_quality``: 5 cm lattice of the reachable free space, 36 BC directions, a
+wall nearer than the near band within the 10° bin), for
+
+- ``learned``: the run's PC -> BC weights, all PCs (the reported figure), then PC0 rows
+  only and PC1 rows only;
+- ``oracle q``: the run's own place fields with the best BC set a PC could hold: each PC
+  recalls the directions that are true at >= q of the points of its field (what perfect
+  learning over the whole field would store), combined as the BC layer does (any firing
+  PC). This bounds the map any learning rule can reach with these fields.
+
+Numbers quoted in docs/results.md ("Why the map is imprecise") come from this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from gridbot.connectome import decode
+from gridbot.experiment import metrics
+from gridbot.experiment.groundtruth import true_border_directions
+from gridbot.experiment.run import Run
+
+
+def _pr(recalled: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    tp = int((recalled & truth).sum())
+    return metrics.precision_recall(tp, int((recalled & ~truth).sum()),
+                                    int((~recalled & truth).sum()))  # fmt: skip
+
+
+def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
+    """``(label, precision, recall, coverage)`` rows for the run in ``run_dir``."""
+    agent = Run.resume(run_dir, progress=False).agent
+    conn, sim = agent.brain.conn, agent.brain.sim
+    pts = metrics.free_points(agent.maze, 0.05)
+    types = decode.pc_types(conn, sim)
+    fire = decode.pc_firing(conn, sim, pts)
+    W = sim.weights("pc_bc")
+    th = conn.config.border.threshold
+    truth = true_border_directions(agent.maze, pts, W.shape[1], agent.border_near_m)
+    rows = []
+    for label, mask in (("learned, all PCs", types >= 0), ("learned, PC0 only", types == 0),
+                        ("learned, PC1 only", types == 1)):  # fmt: skip
+        rec = fire[:, mask].astype(float) @ W[mask] >= th
+        rows.append((label, *_pr(rec, truth), float(fire[:, mask].any(axis=1).mean())))
+    for q in (0.3, 0.5, 0.7):
+        for label, mask in (("all PCs", types >= 0), ("PC0 only", types == 0)):
+            F = fire[:, mask].astype(float)
+            share = (F.T @ truth) / np.maximum(F.sum(axis=0), 1.0)[:, None]
+            rec = F @ (share >= q) >= 1
+            rows.append((f"oracle q={q}, {label}", *_pr(rec, truth), float(F.any(1).mean())))
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+")
+    a = ap.parse_args()
+    for run_dir in a.runs:
+        print(f"{run_dir}\n| map | precision | recall | coverage |\n|---|---|---|---|")
+        for label, p, r, c in ceiling(run_dir):
+            print(f"| {label} | {p:.3f} | {r:.3f} | {c:.3f} |")
+
+
+if __name__ == "__main__":
+    main()
