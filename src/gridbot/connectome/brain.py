@@ -171,11 +171,7 @@ class Brain:
     ) -> dict[str, object]:
         """The input-port currents of one tick (encoders applied; clipping counted)."""
         enc = self.encoder
-        d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
-        dd = self._drive(decision_drive)
-        rec = float(recruit_drive)
-        if not math.isfinite(rec):
-            raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
+        d, rot, dd, rec = self._inputs(odometry, decision_drive, recruit_drive)
         st = self.conn.config.step
         out = {"rot_fine": np.tile(rot, self._fine)} if self._fine else {}
         return out | {
@@ -207,11 +203,7 @@ class Brain:
         if not self._ready:
             raise SimulationError("Brain.step: call reset(heading_deg, position) first")
         enc, ext, sl = self.encoder, self._ext, self._sl
-        d, rot = enc.odometry(float(odometry[0]), float(odometry[1]))
-        dd = self._drive(decision_drive)
-        rec = float(recruit_drive)
-        if not math.isfinite(rec):
-            raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
+        d, rot, dd, rec = self._inputs(odometry, decision_drive, recruit_drive)
         st = self.conn.config.step
         ext[sl["speed"]] = d
         ext[sl["rot"]] = rot
@@ -226,15 +218,21 @@ class Brain:
         self._after_tick()
         return self.command()
 
-    def _drive(self, decision_drive) -> np.ndarray:
+    def _inputs(self, odometry, decision_drive, recruit_drive):
+        """``(speed, rot, drive, recruit)``: odometry encoded, drives checked."""
+        d, rot = self.encoder.odometry(float(odometry[0]), float(odometry[1]))
         if decision_drive is None:
-            return np.zeros(self.n_sdc)
-        dd = np.asarray(decision_drive, float)
-        if dd.shape != (self.n_sdc,) or not np.isfinite(dd).all():
-            raise ValidationError(
-                f"Brain.step: decision_drive must be {self.n_sdc} finite numbers (got {dd!r})"
-            )
-        return dd
+            dd = np.zeros(self.n_sdc)
+        else:
+            dd = np.asarray(decision_drive, float)
+            if dd.shape != (self.n_sdc,) or not np.isfinite(dd).all():
+                raise ValidationError(
+                    f"Brain.step: decision_drive must be {self.n_sdc} finite numbers (got {dd!r})"
+                )
+        rec = float(recruit_drive)
+        if not math.isfinite(rec):
+            raise ValidationError(f"Brain.step: recruit_drive must be finite (got {rec})")
+        return d, rot, dd, rec
 
     def _after_tick(self) -> None:
         sp = self._spiked
