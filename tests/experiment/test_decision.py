@@ -5,12 +5,13 @@ import numpy as np
 from gridbot.experiment.decision import Activity, Blind, Explore
 
 
-def _act(tick, *, pc=False, lmc=True, sdc_dir=None, heading=90.0):
+def _act(tick, *, pc=False, lmc=True, sdc_dir=None, heading=90.0, moved=None, bc=None):
     sdc = np.zeros(8, bool)
     if sdc_dir is not None:
         sdc[sdc_dir] = True
-    return Activity(tick=tick, sdc=sdc, bc=np.zeros(36, bool), pc0_active=pc,
-                    pc1_active=False, pc_recruited=False, border_near=False, lmc=lmc,
+    return Activity(tick=tick, sdc=sdc, bc=np.zeros(36, bool) if bc is None else bc,
+                    pc0_active=pc, pc1_active=False, pc_recruited=False, border_near=False,
+                    lmc=lmc, moved=lmc if moved is None else moved,
                     heading=lambda: heading)  # fmt: skip
 
 
@@ -126,3 +127,30 @@ def test_blind_keeps_away_from_recalled_borders():
                    pc_recruited=False, border_near=False, lmc=True,
                    heading=lambda: 90.0)  # fmt: skip
     assert _dir(b.decide(act)) in (0, 7)
+
+
+def test_blind_turns_away_when_stalled():
+    """Forward drive without forward speed spikes (an obstacle the map lacks) for
+    ``stall_ticks`` ticks: the robot backs off the way it came."""
+    b = Blind(seed=0, stall_ticks=12)
+    d0 = _dir(b.decide(_act(0, pc=True, sdc_dir=2)))
+    for t in range(1, 12):  # stalled, not yet long enough
+        assert _dir(b.decide(_act(t, pc=True, sdc_dir=d0, moved=False))) == d0
+    assert _dir(b.decide(_act(12, pc=True, sdc_dir=d0, moved=False))) == (d0 + 4) % 8
+    moving = Blind(seed=0, stall_ticks=12)  # the same drive while moving: keeps going
+    moving.decide(_act(0, pc=True, sdc_dir=2))
+    assert all(_dir(moving.decide(_act(t, pc=True, sdc_dir=2))) == 2 for t in range(1, 40))
+
+
+def test_blind_turns_by_the_smallest_clear_step():
+    """A border recalled ahead (350°-10°) while going east: the new direction is the
+    nearest clear one (45° is within ``avoid_deg`` of the bin centred at 5°; 90° is not),
+    on either side, never a reversal."""
+    bc = np.zeros(36, bool)
+    bc[0] = bc[35] = True  # a wall recalled at 0-10° and 350-360°
+    picks = set()
+    for seed in range(10):
+        b = Blind(seed=seed)
+        b.decide(_act(0, pc=True, sdc_dir=0, heading=0.0))
+        picks.add(_dir(b.decide(_act(1, pc=True, sdc_dir=0, heading=0.0, bc=bc))))
+    assert picks == {2, 6}

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from gridbot.connectome import Brain, Connectome, decode
+from gridbot.connectome.head_direction import FWD
 from gridbot.experiment.decision import Activity, Decision, Strategy
 from gridbot.experiment.protocol import Protocol, Stage
 from gridbot.experiment.recorder import Recorder
@@ -69,6 +70,7 @@ class Agent:
         self._left = self.conn.sbc_offsets_deg > 0  # near band, CCW (left) of the heading
         self._right = self.conn.sbc_offsets_deg < 0
         self._ray_deg = np.degrees(self.base.ray_angles)
+        self._i_fwd = sl["speed"].start + FWD  # the forward speed cell
 
     # ---- lifecycle ----------------------------------------------------------------------
     def start(self) -> None:
@@ -165,6 +167,7 @@ class Agent:
             lmc=bool(sp[sl["lmc"]][0]),
             near_left=bool(near[self._left].any()),
             near_right=bool(near[self._right].any()),
+            moved=bool(sp[self._i_fwd]),
         )
 
     def _score_blind(self, raw: Any, true: np.ndarray, counters: Any) -> None:

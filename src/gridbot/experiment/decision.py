@@ -34,6 +34,8 @@ class Activity:
     #: near SBCs fired on the left (positive offsets) / right (negative offsets) of the view
     near_left: bool = False
     near_right: bool = False
+    #: the forward speed cell fired (3 mm of odometry travel)
+    moved: bool = False
     #: decodes the heading from the HDC bump on demand (degrees; NaN with no bump)
     heading: Callable[[], float] = lambda: float("nan")
 
@@ -236,21 +238,45 @@ class Blind(Explore):
     without any PC firing the robot is lost: it stops (``stop_when_lost``) rather than
     start new excursions from there (chained excursions from inexact returns random-walk
     into walls: measured, docs/connectome.md "Closed-loop tuning").
+
+    A direction is left when a recalled border comes within ``avoid_deg`` of it, when its
+    SDC stays silent (blocked); the new one is a clear direction the fewest steps from
+    the old (``small_turns``), so the robot runs along
+    corridors instead of spinning between the borders recalled by neighbouring place
+    fields (measured: docs/results.md). When the robot stalls (forward motor drive
+    without forward speed-cell spikes: an obstacle the map does not hold) it reverses.
     """
 
     outside_ticks: int = 40
     #: leave / never pick a direction within this angle of a recalled border (the SDC
     #: layer blocks only within ``step.block_deg``; a disc robot passing a wall end at
     #: its side needs more: measured, docs/experiment.md)
-    avoid_deg: float = 60.0
+    avoid_deg: float = 45.0
     recruit: float = 0.0
     #: a retrace goes back at most ``retrace`` x the excursion (+ 5 ticks) looking for a PC
     retrace: float = 2.0
+    #: when a recalled border turns the robot, take the clear direction nearest the
+    #: current one (False: any clear direction at random)
+    small_turns: bool = True
+    #: stalled: this many ticks of forward motor drive (LMC) without a forward speed-cell
+    #: spike means an unrecalled obstacle ahead; the direction counts as blocked (0: off)
+    stall_ticks: int = 12
     #: when a retrace ends without a PC firing, stop instead of wandering on
     stop_when_lost: bool = True
 
-    def _clear_direction(self, clear: np.ndarray, exclude: int | None = None) -> int:
-        return _pick(self.rng, clear, self.avoid_deg, exclude)
+    def _stalled(self, act: Activity) -> bool:
+        s = self.state
+        if act.moved or not act.lmc:
+            s["stall"] = 0 if act.moved else s.get("stall", 0)
+            return False
+        s["stall"] = s.get("stall", 0) + 1
+        return 0 < self.stall_ticks <= s["stall"]
+
+    def _clear_direction(
+        self, clear: np.ndarray, exclude: int | None = None, near: int | None = None
+    ) -> int:
+        turn = self.small_turns if near is not None else 0
+        return _pick(self.rng, clear, self.avoid_deg, exclude, near if turn else None)
 
     def decide(self, act: Activity) -> Decision:
         s = self.state
@@ -273,10 +299,13 @@ class Blind(Explore):
             else:
                 clear = self._clearance(act)
                 near_wall = clear[s["d"]] < self.avoid_deg
-                if (s["left"] <= 0 or near_wall
+                if self._stalled(act):  # an obstacle the map lacks: back off the way we came
+                    s.update(stall=0, d=(s["d"] + 4) % 8,
+                             left=int(self.rng.exponential(self.mean_run_ticks)) + 1)  # fmt: skip
+                elif (s["left"] <= 0 or near_wall
                         or self._silent_for(act, s["d"]) >= self.blocked_ticks):  # fmt: skip
                     s.update(
-                        d=self._clear_direction(clear, exclude=s["d"]),
+                        d=self._clear_direction(clear, exclude=s["d"], near=s["d"]),
                         left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                     )
         if s["mode"] == "back":
@@ -301,10 +330,15 @@ class Blind(Explore):
         return Decision(_one_hot(s["d"]), self.recruit)
 
 
-def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude) -> int:
+def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
+          near: int | None = None) -> int:  # fmt: skip
     """A random direction at least ``avoid`` degrees from every recalled border (not
-    ``exclude``); if there is none, the clearest one."""
+    ``exclude``; with ``near``, one of those the fewest steps from ``near``); if there is
+    none, the clearest one."""
     ok = [k for k in range(N_DIRECTIONS) if k != exclude and clear[k] >= avoid]
+    if ok and near is not None:
+        steps = [min((k - near) % N_DIRECTIONS, (near - k) % N_DIRECTIONS) for k in ok]
+        ok = [k for k, st in zip(ok, steps, strict=True) if st == min(steps)]
     if ok:
         return int(rng.choice(ok))
     return int(np.argmax(clear))
