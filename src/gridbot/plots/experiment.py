@@ -102,8 +102,9 @@ def plot_recruitment(recruit_ticks, types, dt, stage_ends, stage_names, ax=None)
     return ax
 
 
-def plot_errors(t, heading_err, pos_err, clearance=None, axes=None):
-    """(g) heading and position error over time."""
+def plot_errors(t, heading_err, pos_err, clearance=None, axes=None, collisions_s=None):
+    """(g) heading and position error over time; ``collisions_s`` (robot seconds of
+    contact onsets) are marked along the position panel's time axis."""
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
     axes[0].plot(t / 60, heading_err, lw=0.5)
@@ -112,6 +113,11 @@ def plot_errors(t, heading_err, pos_err, clearance=None, axes=None):
     axes[1].set_ylabel("position error (m)")
     if clearance is not None:
         axes[1].axhline(clearance, color="r", ls="--", lw=0.6, label="wall clearance")
+    if collisions_s is not None and len(collisions_s):
+        c = np.asarray(collisions_s) / 60
+        axes[1].plot(c, np.zeros_like(c), "|", color="k", ms=10, mew=0.8,
+                     label=f"collisions ({len(c)})")  # fmt: skip
+    if clearance is not None or (collisions_s is not None and len(collisions_s)):
         axes[1].legend(fontsize=7)
     axes[1].set_xlabel("robot time (min)")
     return axes
@@ -213,5 +219,8 @@ def all_figures(run: Any, report: dict) -> None:
 
     ticks, herr, perr = pose_errors(run.out / "recording.h5")
     fig, axes = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
-    plot_errors(ticks * dt, herr, perr, clearance=agent.clearance_m, axes=axes)
+    with h5py.File(run.out / "recording.h5", "r") as f:
+        hits = f["collisions"][()] * dt
+    plot_errors(ticks * dt, herr, perr, clearance=agent.clearance_m, axes=axes,
+                collisions_s=hits)  # fmt: skip
     _save(fig, out / "errors.png")
