@@ -154,3 +154,17 @@ def test_blind_turns_by_the_smallest_clear_step():
         b.decide(_act(0, pc=True, sdc_dir=0, heading=0.0))
         picks.add(_dir(b.decide(_act(1, pc=True, sdc_dir=0, heading=0.0, bc=bc))))
     assert picks == {2, 6}
+
+
+def test_blind_turns_away_from_the_recalled_border():
+    """Going NE with the east wall recalled: N would run along the wall, NW leaves it;
+    ``away_steps`` = 2 takes NW, ``away_steps`` = 0 the nearest clear direction (N)."""
+    bc = np.zeros(36, bool)
+    bc[[34, 35, 0, 1]] = True  # a wall recalled at 340-20°
+    for away, expected in ((2, {3}), (0, {2})):
+        picks = set()
+        for seed in range(6):
+            b = Blind(seed=seed, away_steps=away)
+            b.decide(_act(0, pc=True, sdc_dir=1, heading=45.0))
+            picks.add(_dir(b.decide(_act(1, pc=True, sdc_dir=1, heading=45.0, bc=bc))))
+        assert picks == expected, away

@@ -240,8 +240,9 @@ class Blind(Explore):
     into walls: measured, docs/connectome.md "Closed-loop tuning").
 
     A direction is left when a recalled border comes within ``avoid_deg`` of it, when its
-    SDC stays silent (blocked); the new one is a clear direction the fewest steps from
-    the old (``small_turns``), so the robot runs along
+    SDC stays silent (blocked); the new one is the clearest direction at most
+    ``away_steps`` (2: 90°) from the old (``small_turns``; none: the nearest clear one), so
+    the robot turns away from the border and runs along
     corridors instead of spinning between the borders recalled by neighbouring place
     fields (measured: docs/results.md). When the robot stalls (forward motor drive
     without forward speed-cell spikes: an obstacle the map does not hold) it reverses.
@@ -258,6 +259,10 @@ class Blind(Explore):
     #: when a recalled border turns the robot, take the clear direction nearest the
     #: current one (False: any clear direction at random)
     small_turns: bool = True
+    #: with ``small_turns``: take the clearest direction at most this many 45° steps
+    #: from the old one (turn away from the recalled border, not along it; 0: the
+    #: nearest clear direction)
+    away_steps: int = 2
     #: stalled: this many ticks of forward motor drive (LMC) without a forward speed-cell
     #: spike means an unrecalled obstacle ahead; the direction counts as blocked (0: off)
     stall_ticks: int = 12
@@ -276,7 +281,8 @@ class Blind(Explore):
         self, clear: np.ndarray, exclude: int | None = None, near: int | None = None
     ) -> int:
         turn = self.small_turns if near is not None else 0
-        return _pick(self.rng, clear, self.avoid_deg, exclude, near if turn else None)
+        return _pick(self.rng, clear, self.avoid_deg, exclude, near if turn else None,
+                     self.away_steps)  # fmt: skip
 
     def decide(self, act: Activity) -> Decision:
         s = self.state
@@ -331,14 +337,20 @@ class Blind(Explore):
 
 
 def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
-          near: int | None = None) -> int:  # fmt: skip
+          near: int | None = None, away: int = 0) -> int:  # fmt: skip
     """A random direction at least ``avoid`` degrees from every recalled border (not
-    ``exclude``; with ``near``, one of those the fewest steps from ``near``); if there is
-    none, the clearest one."""
+    ``exclude``; with ``near``, one of those the fewest steps from ``near``, or with
+    ``away`` > 0 the clearest of those at most ``away`` steps from it); if there is none,
+    the clearest one."""
     ok = [k for k in range(N_DIRECTIONS) if k != exclude and clear[k] >= avoid]
     if ok and near is not None:
         steps = [min((k - near) % N_DIRECTIONS, (near - k) % N_DIRECTIONS) for k in ok]
-        ok = [k for k, st in zip(ok, steps, strict=True) if st == min(steps)]
+        within = [k for k, st in zip(ok, steps, strict=True) if st <= away]
+        if within:
+            best = max(clear[k] for k in within)
+            ok = [k for k in within if clear[k] == best]
+        else:
+            ok = [k for k, st in zip(ok, steps, strict=True) if st == min(steps)]
     if ok:
         return int(rng.choice(ok))
     return int(np.argmax(clear))
