@@ -1,6 +1,6 @@
 import pytest
 
-from gridbot.errors import ValidationError
+from gridbot.errors import ConfigTypeError, ValidationError
 from gridbot.experiment.protocol import Protocol, Stage
 
 
@@ -42,3 +42,24 @@ def test_bad_protocols_name_the_field(data, match):
 def test_stage_names_unique():
     with pytest.raises(ValidationError, match="unique"):
         Protocol(stages=(Stage("a", 1, "explore"), Stage("a", 1, "blind")))
+
+
+def test_stage_params_reach_the_strategy_and_round_trip():
+    from gridbot.experiment.decision import make_strategy
+
+    data = {"stages": [{"name": "b", "seconds": 5, "strategy": "blind", "vision": False,
+                        "params": {"avoid_deg": 60, "away_steps": 0}}]}  # fmt: skip
+    p = Protocol.from_dict(data)
+    assert Protocol.from_dict(p.to_dict()) == p
+    s = p.stages[0]
+    strat = make_strategy(s.strategy, 1, s.vision, s.params)
+    assert (strat.avoid_deg, strat.away_steps, strat.recruit) == (60, 0, 0.0)
+
+
+def test_bad_stage_params_name_the_field():
+    from gridbot.experiment.decision import make_strategy
+
+    with pytest.raises(ValidationError, match=r"stages\['b'\].params: unknown key 'avoid'"):
+        make_strategy("blind", 1, False, {"avoid": 60}, where="protocol.stages['b']")
+    with pytest.raises(ConfigTypeError, match="params.avoid_deg must be a number"):
+        Stage("b", 5, "blind", params={"avoid_deg": "wide"})

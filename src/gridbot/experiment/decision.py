@@ -10,9 +10,11 @@ ever sees the true pose or the true map.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
+
+from gridbot.errors import check_keys
 
 N_DIRECTIONS = 8
 #: decision drive of the chosen direction (SDC threshold is 1; leaky SDCs need more)
@@ -356,12 +358,19 @@ def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
     return int(np.argmax(clear))
 
 
-def make_strategy(name: str, seed: int, vision: bool = True) -> Strategy:
+def make_strategy(
+    name: str, seed: int, vision: bool = True, params: dict | None = None, where: str = ""
+) -> Strategy:
     """The strategy ``name``; without vision it never asks for recruitment (the map is
-    what was learned with vision)."""
+    what was learned with vision). ``params`` set its fields (checked: unknown names are
+    an error naming ``where`` and the valid ones)."""
     table = {"wall_follow": WallFollow, "explore": Explore, "blind": Blind}
     cls = table[name]
     kw: dict = {} if vision else {"recruit": 0.0}
     if cls is WallFollow:
         kw["vision"] = vision
+    if params:
+        allowed = [f.name for f in fields(cls) if f.name not in ("seed", "state", "vision")]
+        check_keys(f"{where or name}.params", params, allowed)
+        kw.update(params)
     return cls(seed=seed, **kw)

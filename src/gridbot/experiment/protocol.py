@@ -29,6 +29,9 @@ class Stage:
     vision: bool = True
     #: dead angular sectors of the field of view during this stage, degrees (a0, a1)
     dead_sectors: tuple[tuple[float, float], ...] = ()
+    #: the strategy's parameters for this stage (e.g. ``{avoid_deg: 60}`` for ``blind``;
+    #: names are checked against the strategy's fields when the run is built)
+    params: dict[str, float | int | bool] = field(default_factory=dict, hash=False)
 
     def __post_init__(self) -> None:
         where = f"Stage {self.name!r}"
@@ -51,6 +54,14 @@ class Stage:
                     f"{where}: dead_sectors entries must be [a0, a1] with a0 < a1 (got {list(s)})"
                 )
         object.__setattr__(self, "dead_sectors", sectors)
+        if not isinstance(self.params, dict):
+            raise ConfigTypeError(f"{where}: params must be a mapping (got {self.params!r})")
+        for k, v in self.params.items():
+            if not isinstance(k, str) or not isinstance(v, int | float | bool):
+                raise ConfigTypeError(
+                    f"{where}: params.{k} must be a number or true/false (got {v!r})"
+                )
+        object.__setattr__(self, "params", dict(self.params))
 
 
 @dataclass(frozen=True)

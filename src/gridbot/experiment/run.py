@@ -66,13 +66,19 @@ class Run:
         self.dt = 0.01
         self.stage_ticks = [int(round(s.seconds / self.dt)) for s in protocol.stages]
         self.total_ticks = sum(self.stage_ticks)
+        self.strategies: list[Strategy] = [  # first: a bad strategy parameter fails fast
+            make_strategy(
+                s.strategy,
+                derive_int(seed, "decision", s.name),
+                s.vision,
+                s.params,
+                where=f"protocol.stages[{s.name!r}]",
+            )  # fmt: skip
+            for s in protocol.stages
+        ]
         self.agent = Agent(maze, protocol, seed, connectome_config)
         self.counters = Counters(collisions={s.name: 0 for s in protocol.stages})
         self.tick = 0
-        self.strategies: list[Strategy] = [
-            make_strategy(s.strategy, derive_int(seed, "decision", s.name), s.vision)
-            for s in protocol.stages
-        ]
         self.wall_seconds = 0.0
         self.recorder: Recorder | None = None
 
