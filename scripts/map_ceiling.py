@@ -36,7 +36,7 @@ def _pr(recalled: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
 
 def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
     """``(label, precision, recall, coverage)`` rows for the run in ``run_dir``."""
-    agent = Run.resume(run_dir, progress=False).agent
+    agent = Run.load(run_dir).agent
     conn, sim = agent.brain.conn, agent.brain.sim
     pts = metrics.free_points(agent.maze, 0.05)
     types = decode.pc_types(conn, sim)

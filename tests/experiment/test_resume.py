@@ -51,3 +51,18 @@ def test_resume_without_checkpoint_is_a_clear_error(tmp_path):
 
     with pytest.raises(ValidationError, match="no checkpoint.pkl"):
         Run.resume(tmp_path)
+
+
+def test_load_restores_a_finished_run_without_touching_its_recording(tmp_path, tiny_protocol):
+    run = Run(tmp_path / "a", Maze.default(), tiny_protocol, seed=3, progress=False)
+    rep = run.execute()
+    rec = tmp_path / "a" / "recording.h5"
+    before = (rec.stat().st_size, rec.stat().st_mtime_ns)
+    loaded = Run.load(tmp_path / "a")
+    assert loaded.recorder is None and loaded.tick == run.tick
+    assert loaded.agent.pc_counts() == (rep["pc0"], rep["pc1"])
+    pts = np.array([[0.0, 0.5], [-2.4, 3.0]])
+    assert np.array_equal(loaded.agent.border_cells_at(pts), run.agent.border_cells_at(pts))
+    assert (rec.stat().st_size, rec.stat().st_mtime_ns) == before
+    with h5py.File(rec, "r"):  # not left open or locked
+        pass

@@ -124,12 +124,26 @@ class Run:
         os.replace(tmp, self.out / CHECKPOINT)
 
     @classmethod
+    def load(cls, out_dir: str | Path, *, progress: bool = False) -> Run:
+        """The run in ``out_dir`` as of its last checkpoint (for analysis: the network,
+        world and strategies restored; the recording is not opened or touched)."""
+        run, _ = cls._restore(Path(out_dir), progress)
+        return run
+
+    @classmethod
     def resume(cls, out_dir: str | Path, *, progress: bool = True) -> Run:
-        """A run restored from ``out_dir``'s config, world and last checkpoint."""
+        """A run restored from ``out_dir``'s config, world and last checkpoint, its
+        recording cut back to the checkpoint, ready to :meth:`execute` on."""
+        run, state = cls._restore(Path(out_dir), progress)
+        run.recorder = Recorder(run.out / RECORDING, "a")
+        run.recorder.truncate(state["recorder"], keep_snapshots_before=run.tick)
+        return run
+
+    @classmethod
+    def _restore(cls, out: Path, progress: bool) -> tuple[Run, dict]:
         from gridbot.connectome.config import ConnectomeConfig
         from gridbot.world import Maze
 
-        out = Path(out_dir)
         ck = out / CHECKPOINT
         if not ck.exists():
             raise ValidationError(
@@ -154,9 +168,7 @@ class Run:
             strat.set_state(s)
         run.counters = state["counters"]
         run.wall_seconds = state["wall_seconds"]
-        run.recorder = Recorder(out / RECORDING, "a")
-        run.recorder.truncate(state["recorder"], keep_snapshots_before=run.tick)
-        return run
+        return run, state
 
     # ---- the loop ---------------------------------------------------------------------------
     def stage_at(self, tick: int) -> tuple[int, Stage]:
