@@ -116,9 +116,10 @@ def test_zero_mean_speed_noise_does_not_drift(brain, drive):
 @pytest.mark.parametrize("heading", [0.3, -0.2, 45.45, 179.9, 270.05])
 def test_sub_degree_heading_reaches_the_velocity_integrators(heading):
     """Driving 4 m straight at a heading between two HDC cells: with the fine latches
-    (``fine_steps`` 8) the sideways error is that of 1/16 degree, not of the rounding."""
+    (``fine_steps`` 8, the default, or 32) the sideways error is that of half a fine step,
+    not of the rounding."""
     errs = {}
-    for k in (1, 8):
+    for k in (1, 8, 32):
         conn = Connectome({"head_direction": {"fine_steps": k}})
         brain = Brain(conn, backend="numba", seed=0)
         h = np.deg2rad(heading)
@@ -133,3 +134,4 @@ def test_sub_degree_heading_reaches_the_velocity_integrators(heading):
     rounding = 4.0 * abs(np.deg2rad(heading - np.round(heading)))
     assert errs[1] == pytest.approx(rounding, abs=0.004)
     assert errs[8] <= 4.0 * np.deg2rad(1 / 16) + 0.004  # half a fine step, + one GC cell/6
+    assert errs[32] <= 4.0 * np.deg2rad(1 / 64) + 0.004
