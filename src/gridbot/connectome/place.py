@@ -131,7 +131,7 @@ def _type_tag(net: Network, cfg: ConnectomeConfig, relay: str, k: int) -> list[s
     above the largest input a learned field can give, below the recruitment drive), so no
     PC of the other type learns the tag or the GC pattern of that spot.
     """
-    dt, p = cfg.dt, cfg.place
+    p = cfg.place
     w_gc, w_tonic = field_weights(cfg)
     n_disc = len(disc_offsets(cfg.grid.bump_radius))
     most = n_disc * sum(w_gc) + w_tonic  # a PC1 at the full match of its learned cells
@@ -141,11 +141,22 @@ def _type_tag(net: Network, cfg: ConnectomeConfig, relay: str, k: int) -> list[s
             f"recruitment (border_recruit_in_pc1 / general_recruit_in_pc0) needs less than 2 "
             f"(raise pc0_fraction)"
         )
+    added = add_tag(net, cfg, relay, k)
     tag = f"pc{k}_tag"
-    net.add(threshold_unit(tag, 1, dt))
+    net.add(Projection(f"{tag}_{relay}", tag, relay, BIG, delay=1, sign="inh"))
+    net.add(Projection(f"{relay}_pc", relay, "pc", most / 2, sign="inh"))
+    return added
+
+
+def add_tag(net: Network, cfg: ConnectomeConfig, relay: str, k: int) -> list[str]:
+    """``pc{k}_tag`` (1 cell): learns a synapse from each PC on the tick ``relay``
+    recruits it (one-shot STDP driven and gated by ``relay``), so afterwards it fires
+    whenever a PC of type ``k`` fires. Made once: returns ``[]`` if it exists already."""
+    tag = f"pc{k}_tag"
+    if tag in net.populations:
+        return []
+    net.add(threshold_unit(tag, 1, cfg.dt))
     net.add(Projection(f"{relay}_{tag}", relay, tag, 1.0))
     net.add(Projection(f"pc_{tag}", "pc", tag, 1.0, plasticity=STDP(
         A=1.0, wmax=1.0, tau_pre=0.0, start_empty=True, gate=relay)))  # fmt: skip
-    net.add(Projection(f"{tag}_{relay}", tag, relay, BIG, delay=1, sign="inh"))
-    net.add(Projection(f"{relay}_pc", relay, "pc", most / 2, sign="inh"))
     return [tag]

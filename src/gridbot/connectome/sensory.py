@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.place import add_tag
 from gridbot.connectome.units import circular_diff, threshold_unit
 from gridbot.engine import STDP, Multiply, Network, Projection
 
@@ -87,13 +88,7 @@ def add_border_learning(net: Network, cfg: ConnectomeConfig) -> list[str]:
         net.add(Projection("pc_bc", "pc", "bc", 1.0, plasticity=STDP(
             A=b.A, wmax=b.wmax, tau_pre=b.tau_pre, start_empty=True, gate="bcv")))  # fmt: skip
         return []
-    added = []
-    if "pc1_tag" not in net.populations:  # (typed PC1 recruitment makes the same cell)
-        added = ["pc1_tag"]
-        net.add(threshold_unit("pc1_tag", 1, dt))
-        net.add(Projection("relay1_pc1_tag", "relay1", "pc1_tag", 1.0))
-        net.add(Projection("pc_pc1_tag", "pc", "pc1_tag", 1.0, plasticity=STDP(
-            A=1.0, wmax=1.0, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
+    added = add_tag(net, cfg, "relay1", 1)  # (typed PC1 recruitment made it already)
     net.add(threshold_unit("bc_gate", b.n_directions, dt))
     net.add(Projection("bcv_bc_gate", "bcv", "bc_gate", np.eye(b.n_directions)))
     net.add(Projection("pc1_tag_bc_gate", "pc1_tag", "bc_gate", 100.0, sign="inh"))

@@ -282,9 +282,8 @@ class Blind(Explore):
     def _clear_direction(
         self, clear: np.ndarray, exclude: int | None = None, near: int | None = None
     ) -> int:
-        turn = self.small_turns if near is not None else 0
-        return _pick(self.rng, clear, self.avoid_deg, exclude, near if turn else None,
-                     self.away_steps)  # fmt: skip
+        near = near if self.small_turns else None
+        return _pick(self.rng, clear, self.avoid_deg, exclude, near, self.away_steps)
 
     def decide(self, act: Activity) -> Decision:
         s = self.state

@@ -141,6 +141,7 @@ def all_figures(run: Any, report: dict) -> None:
         sp_t = f["spikes/tick"][()]
         sp_i = f["spikes/index"][()]
         layers = json.loads(f.attrs["layers"])
+        hits = f["collisions"][()] * dt  # robot seconds of contact onsets
     true, stage = table[:, :3], table[:, 7].astype(np.int64)
 
     fig, ax = plt.subplots(figsize=(6.4, 5.6))
@@ -219,8 +220,6 @@ def all_figures(run: Any, report: dict) -> None:
 
     ticks, herr, perr = pose_errors(run.out / "recording.h5")
     fig, axes = plt.subplots(2, 1, figsize=(7, 4.5), sharex=True)
-    with h5py.File(run.out / "recording.h5", "r") as f:
-        hits = f["collisions"][()] * dt
     plot_errors(ticks * dt, herr, perr, clearance=agent.clearance_m, axes=axes,
                 collisions_s=hits)  # fmt: skip
     _save(fig, out / "errors.png")
