@@ -13,6 +13,11 @@ wall nearer than the near band within the 10° bin), for
   learning over the whole field would store), combined as the BC layer does (any firing
   PC). This bounds the map any learning rule can reach with these fields.
 
+With ``--lattice`` it also scores ideal maps that need no run: square fields of side ``s``
+tiling the free space (the best of 5 tiling offsets), each recalling the directions true
+at >= q of its points (best q of 0.3-0.7): the smallest fields, and so the most place
+cells, a map must have to reach a given precision/recall on this metric.
+
 Numbers quoted in docs/results.md ("Why the map is imprecise") come from this script.
 """
 
@@ -58,10 +63,42 @@ def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
     return rows
 
 
+def lattice(maze, sizes=(0.1, 0.125, 0.15, 0.2, 0.25, 0.3, 0.5, 0.7), resolution=0.025):
+    """``(s, precision, recall, q, fields, fields in the near band)`` of the best square
+    tiling of side ``s`` (max of min(P, R) over tiling offsets and q)."""
+    pts = metrics.free_points(maze, resolution)
+    truth = true_border_directions(maze, pts, 36, 0.35)
+    near = truth.any(axis=1)
+    rows = []
+    for s in sizes:
+        best = None
+        for off in np.linspace(0.0, s, 5, endpoint=False):
+            _, lab = np.unique(np.floor((pts + off) / s).astype(int), axis=0, return_inverse=True)
+            lab = lab.ravel()
+            n = int(lab.max()) + 1
+            share = np.zeros((n, truth.shape[1]))
+            np.add.at(share, lab, truth)
+            share /= np.bincount(lab, minlength=n)[:, None]
+            for q in (0.3, 0.4, 0.5, 0.6, 0.7):
+                p, r = _pr(share[lab] >= q, truth)
+                if best is None or min(p, r) > min(best[1], best[2]):
+                    best = (s, p, r, q, n, len(np.unique(lab[near])))
+        rows.append(best)
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", nargs="+")
+    ap.add_argument("runs", nargs="*")
+    ap.add_argument("--lattice", action="store_true", help="score ideal square tilings too")
     a = ap.parse_args()
+    if a.lattice:
+        from gridbot.world import Maze
+
+        print("| field side | precision | recall | q | fields | in the near band |")
+        print("|---|---|---|---|---|---|")
+        for s, p, r, q, n, nb in lattice(Maze.default()):
+            print(f"| {s} m | {p:.3f} | {r:.3f} | {q} | {n} | {nb} |")
     for run_dir in a.runs:
         print(f"{run_dir}\n| map | precision | recall | coverage |\n|---|---|---|---|")
         for label, p, r, c in ceiling(run_dir):

@@ -2,11 +2,14 @@
 
     .venv/bin/python scripts/paper_runs.py --out runs/paper [--quick] [--jobs 2]
     .venv/bin/python scripts/paper_runs.py --out runs/paper --table-only
+    .venv/bin/python scripts/paper_runs.py --out runs/var --config var.yaml --only seed1 seed2
+    .venv/bin/python scripts/paper_runs.py --out runs/more --seeds 4 5 6 --only seed4 seed5 seed6
 
 Conditions: noiseless odometry (seeds 1, 2, 3), Gaussian odometry noise (seed 1) and half
 of the field of view dead during the stages with vision (seed 1). Each run is a
 ``gridbot run`` subprocess (one core each); the table goes to ``OUT/summary.md``.
-``--table-only`` tabulates the run folders already in ``OUT`` without running anything.
+``--table-only`` tabulates the run folders already in ``OUT`` without running anything;
+``--config`` passes a ``gridbot run --config`` file (a variant) to every run.
 """
 
 from __future__ import annotations
@@ -29,12 +32,16 @@ CONDITIONS = [
 ]
 
 
-def run(out: Path, name: str, args: list[str], quick: bool) -> dict:
+def run(out: Path, name: str, args: list[str], quick: bool, config: str | None = None) -> dict:
     folder = out / name
     cmd = [sys.executable, "-m", "gridbot.cli", "run", "--out", str(folder), "--no-progress"]
-    cmd += args + (["--quick"] if quick else [])
+    cmd += args + (["--quick"] if quick else []) + (["--config", config] if config else [])
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     return json.loads((folder / "report.json").read_text())
+
+
+def _pr(m: dict | None) -> str:
+    return "–" if not m else f"{m['precision']:.3f} / {m['recall']:.3f}"
 
 
 def row(name: str, r: dict) -> str:
@@ -46,6 +53,7 @@ def row(name: str, r: dict) -> str:
         f"{path} | "
         f"{r['coverage']:.3f} | {r['map_precision']:.3f} / {r['map_recall']:.3f} | "
         f"{r['blind_bc_agreement']['precision']:.3f} / {r['blind_bc_agreement']['recall']:.3f} | "
+        f"{_pr(r.get('blind_path_map'))} | "
         f"{goals}/4 | {r['heading_error_deg']['final']:.2f} | "
         f"{r['position_error_m']['final']:.3f} / {r['position_error_m']['max']:.3f} | "
         f"{r['wall_seconds']:.0f} s ({r['real_time_factor']:.0f}×) |"
@@ -59,21 +67,25 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", nargs="*", help="condition names to run")
     ap.add_argument("--table-only", action="store_true", help="tabulate existing runs in OUT")
+    ap.add_argument("--config", help="gridbot run --config file for every run (a variant)")
+    ap.add_argument("--seeds", nargs="*", type=int, default=[],
+                    help="more noiseless seeds, run as conditions seedN")  # fmt: skip
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    todo = [c for c in CONDITIONS if not a.only or c[0] in a.only]
+    conditions = CONDITIONS + [(f"seed{n}", ["--seed", str(n)]) for n in a.seeds]
+    todo = [c for c in conditions if not a.only or c[0] in a.only]
     if a.table_only:
         todo = [c for c in todo if (out / c[0] / "report.json").exists()]
         reports = [json.loads((out / c[0] / "report.json").read_text()) for c in todo]
     else:
         with ThreadPoolExecutor(a.jobs) as pool:
-            reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick), todo))
+            reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick, a.config), todo))
     lines = [
         "| run | PC0 | PC1 | collisions (per stage) | path per stage (m) | coverage | map P / R "
-        "| blind BC P / R | goals | heading err final (°) | position err final / max (m) "
-        "| wall time |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| blind BC P / R | blind-path map P / R | goals | heading err final (°) "
+        "| position err final / max (m) | wall time |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     lines += [row(name, r) for (name, _), r in zip(todo, reports, strict=True)]
     (out / "summary.md").write_text("\n".join(lines) + "\n")

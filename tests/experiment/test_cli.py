@@ -43,6 +43,7 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
         "map_precision",
         "map_recall",
         "blind_bc_agreement",
+        "blind_path_map",
         "goal_recall",
         "heading_error_deg",
         "position_error_m",
@@ -55,6 +56,7 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
     assert all(s["distance_m"] >= 0 for s in rep["stages"])
     assert rep["stages"][0]["distance_m"] > 0.1  # the robot drives in the first stage
     assert rep["pc0"] + rep["pc1"] + rep["pc_unused"] == 500
+    assert rep["blind_path_map"]["n"] == 4 * 100 // 50  # one sample per 0.5 s blind
     for fig in FIGURES:
         assert (out / "figures" / fig).stat().st_size > 10_000, fig
 

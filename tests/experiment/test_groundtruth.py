@@ -1,6 +1,7 @@
 import numpy as np
 
 from gridbot.experiment.groundtruth import ray_distances, true_border_directions
+from gridbot.experiment.metrics import blind_path_map
 from gridbot.world import Maze, MazeWorld
 from gridbot.world.geometry import sample_free_poses
 
@@ -28,3 +29,20 @@ def test_true_borders_in_a_corridor_of_known_width():
     dist = ray_distances(maze, [[s.x, s.y]], np.radians(np.arange(36) * 10 + 5))[0]
     # each 10-degree bin is near iff some ray in it is closer than 0.4 m; check the centre ray
     assert near[dist < 0.39].all()
+
+
+def test_blind_path_map_scores_the_fired_bcs_against_the_walls_there():
+    maze = Maze.default()
+    s = maze.start
+    x, y = s.x, s.y - 0.15  # 0.2 m above the stem's end wall
+    truth = true_border_directions(maze, [[x, y]], 36, 0.35)[0]
+    near = tuple(np.flatnonzero(truth).tolist())
+    assert near and len(near) < 36
+    far = tuple(np.flatnonzero(~truth).tolist())[:2]
+    exact = blind_path_map(maze, [(0, x, y, near)] * 3, 36, 0.35)
+    assert exact == {"precision": 1.0, "recall": 1.0, "n": 3}
+    half = near[: len(near) // 2]
+    r = blind_path_map(maze, [(0, x, y, half + far)], 36, 0.35)
+    assert r["precision"] == len(half) / (len(half) + len(far))
+    assert r["recall"] == len(half) / len(near)
+    assert blind_path_map(maze, [], 36, 0.35)["n"] == 0

@@ -63,3 +63,19 @@ def test_bad_stage_params_name_the_field():
         make_strategy("blind", 1, False, {"avoid": 60}, where="protocol.stages['b']")
     with pytest.raises(ConfigTypeError, match="params.avoid_deg must be a number"):
         Stage("b", 5, "blind", params={"avoid_deg": "wide"})
+
+
+def test_the_camera_scan_follows_the_connectome_field_of_view(tiny_protocol):
+    import numpy as np
+
+    from gridbot.connectome.config import ConnectomeConfig
+    from gridbot.experiment.agent import Agent
+    from gridbot.world import Maze
+
+    default = Agent(Maze.default(), tiny_protocol, 1)
+    assert default.base.scan_config.fov_deg == 58.0 and len(default.base.ray_angles) == 64
+    wide = Agent(Maze.default(), tiny_protocol, 1,
+                 ConnectomeConfig.from_dict({"sensory": {"fov_deg": 87.0}}))  # fmt: skip
+    span = np.degrees(np.ptp(wide.base.ray_angles))
+    assert abs(span - 87.0) < 1e-9 and len(wide.base.ray_angles) == 88
+    assert np.allclose(wide.brain.encoder.ray_angles_deg, np.degrees(wide.base.ray_angles))

@@ -36,12 +36,15 @@ class Agent:
 
         self.maze = maze
         self.protocol = protocol
-        self.base = MazeWorld(
-            maze, seed=derive_int(seed, "world"), odometry=protocol.odometry.model()
-        )
         self.conn = Connectome(connectome_config)
         maze.check_extent(self.conn.unique_range())  # the grid code must be unique over it
         cfg = self.conn.config
+        self.base = MazeWorld(
+            maze,
+            seed=derive_int(seed, "world"),
+            odometry=protocol.odometry.model(),
+            scan=scan_for(cfg.sensory.fov_deg),
+        )
         self.brain = Brain(
             self.conn,
             backend=protocol.backend,
@@ -58,6 +61,7 @@ class Agent:
         self.world: Any = self.base
         self._stage_k = 0
         self.decode_every = 10  # ticks between decoded-pose samples (0.1 s)
+        self.blind_sample_every = 50  # ticks between samples of the map in use (0.5 s)
         self.wrappers: list[Any] = []
         self.v = self.omega = 0.0
         self.decision = Decision(np.zeros(cfg.step.n_directions), 0.0)
@@ -147,6 +151,9 @@ class Agent:
             rec.append("collisions", tick)
         if not stage.vision:
             self._score_blind(raw, true, counters)
+            if tick % self.blind_sample_every == 0:  # the recalled map where the robot is
+                bc = tuple(np.flatnonzero(self._spiked[self._sl["bc"]]).tolist())
+                counters.blind_samples.append((tick, float(true[0]), float(true[1]), bc))
 
     def _activity(self, tick: int) -> Activity:
         sp, sl = self._spiked, self._sl
@@ -250,6 +257,16 @@ class Agent:
         for t, pc, _ in self.brain.recruitment.events:  # analysis only, once per run
             recruit_tick[pc] = t
         return centres, radii, types[pcs], recruit_tick[pcs]
+
+
+def scan_for(fov_deg: float) -> Any:
+    """The camera scan for the connectome's field of view (one source of truth): the
+    default 64 rays up to 64°, one ray per degree beyond, so every 1° SBC offset of a
+    wider view still gets a ray."""
+    from gridbot.world import ScanConfig
+
+    n = ScanConfig().n_rays
+    return ScanConfig(fov_deg=float(fov_deg), n_rays=max(n, int(math.ceil(fov_deg)) + 1))
 
 
 @njit(cache=True, nogil=True)

@@ -68,3 +68,22 @@ def map_quality(agent: Any, resolution: float = 0.05, goal_resolution: float = 0
         "goal_recall": goals,
         "n_points": int(len(pts)),
     }
+
+
+def blind_path_map(maze, samples: list, n_directions: int, near: float) -> dict:
+    """Precision/recall of the BCs that fired along the blind walk (vision off: recall
+    only, as the robot's drifting path integration placed it) against the true borders
+    at the true position, in all ``n_directions``. ``samples`` are ``(tick, x, y, BC
+    indices)``; ``n`` is how many were scored (0: no blind stage, both 1.0)."""
+    if not samples:
+        return {"precision": 1.0, "recall": 1.0, "n": 0}
+    pts = np.array([(x, y) for _, x, y, _ in samples], dtype=float)
+    recalled = np.zeros((len(samples), n_directions), dtype=bool)
+    for k, (_, _, _, idx) in enumerate(samples):
+        recalled[k, list(idx)] = True
+    truth = true_border_directions(maze, pts, n_directions, near)
+    tp = int((recalled & truth).sum())
+    precision, recall = precision_recall(
+        tp, int((recalled & ~truth).sum()), int((~recalled & truth).sum())
+    )
+    return {"precision": precision, "recall": recall, "n": int(len(samples))}

@@ -66,6 +66,9 @@ def build_report(run: Any, status: str) -> dict:
         "map_precision": maps["precision"],
         "map_recall": maps["recall"],
         "blind_bc_agreement": {"precision": blind[0], "recall": blind[1]},
+        "blind_path_map": metrics.blind_path_map(
+            agent.maze, c.blind_samples, agent.n_bc, agent.border_near_m
+        ),
         "goal_recall": maps["goal_recall"],
         "heading_error_deg": {"final": float(herr[-1]), "max": float(herr.max())},
         "position_error_m": {"final": float(perr[-1]), "max": float(perr.max())},
@@ -96,6 +99,9 @@ def _markdown(rep: dict) -> str:
         f"- map precision / recall: {rep['map_precision']:.3f} / {rep['map_recall']:.3f}",
         f"- blind-stage BC agreement (precision / recall): "
         f"{rep['blind_bc_agreement']['precision']:.3f} / {rep['blind_bc_agreement']['recall']:.3f}",
+        f"- map along the blind walk (BCs that fired vs the true borders, "
+        f"{rep['blind_path_map']['n']} samples) precision / recall: "
+        f"{rep['blind_path_map']['precision']:.3f} / {rep['blind_path_map']['recall']:.3f}",
         f"- goals recalled: {g}",
         f"- heading error: final {rep['heading_error_deg']['final']:.2f}°, "
         f"max {rep['heading_error_deg']['max']:.2f}°",

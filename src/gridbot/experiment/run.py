@@ -40,6 +40,9 @@ class Counters:
     blind_tp: int = 0
     blind_fp: int = 0
     blind_fn: int = 0
+    #: (tick, true x, true y, firing BC indices) every ``Agent.blind_sample_every`` blind
+    #: ticks: the recalled map the robot used, scored against the walls where it was
+    blind_samples: list = field(default_factory=list)
 
 
 class Run:
@@ -167,6 +170,8 @@ class Run:
         for strat, s in zip(run.strategies, state["strategies"], strict=True):
             strat.set_state(s)
         run.counters = state["counters"]
+        if not hasattr(run.counters, "blind_samples"):  # a checkpoint from before the field
+            run.counters.blind_samples = []
         run.wall_seconds = state["wall_seconds"]
         return run, state
 
