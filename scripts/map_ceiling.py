@@ -8,6 +8,9 @@ wall nearer than the near band within the 10° bin), for
 
 - ``learned``: the run's PC -> BC weights, all PCs (the reported figure), then PC0 rows
   only and PC1 rows only;
+- ``tolerance t``: the learned map scored with a distance tolerance: a recalled direction
+  counts as right if a wall is within near + t in that bin, a wall within near - t must be
+  recalled (how far off the map's borders are, not whether they are exact);
 - ``oracle q``: the run's own place fields with the best BC set a PC could hold: each PC
   recalls the directions that are true at >= q of the points of its field (what perfect
   learning over the whole field would store), combined as the BC layer does (any firing
@@ -54,6 +57,14 @@ def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
                         ("learned, PC1 only", types == 1)):  # fmt: skip
         rec = fire[:, mask].astype(float) @ W[mask] >= th
         rows.append((label, *_pr(rec, truth), float(fire[:, mask].any(axis=1).mean())))
+    rec = fire.astype(float) @ W >= th
+    near = agent.border_near_m
+    for tol in (0.1, 0.2):  # the same learned map, scored with a distance tolerance
+        outer = true_border_directions(agent.maze, pts, W.shape[1], near + tol)
+        inner = true_border_directions(agent.maze, pts, W.shape[1], max(near - tol, 1e-3))
+        p = _pr(rec, outer)[0]  # a recalled border counts if a wall is within near + tol
+        r = _pr(rec, inner)[1]  # a wall nearer than near - tol must be recalled
+        rows.append((f"learned, all PCs, tolerance {tol} m", p, r, float(fire.any(1).mean())))
     for q in (0.3, 0.5, 0.7):
         for label, mask in (("all PCs", types >= 0), ("PC0 only", types == 0)):
             F = fire[:, mask].astype(float)
