@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
@@ -25,6 +25,9 @@ from gridbot.experiment.decision import Activity, Decision, Strategy
 from gridbot.experiment.protocol import Protocol, Stage
 from gridbot.experiment.recorder import Recorder
 from gridbot.seeding import derive_int
+
+if TYPE_CHECKING:
+    from gridbot.world import ScanConfig
 
 #: columns of the per-tick table ``tick`` in the recording
 TICK_COLUMNS = ["x", "y", "heading_deg", "odo_v", "odo_omega", "cmd_v", "cmd_omega", "stage"]
@@ -259,7 +262,7 @@ class Agent:
         return centres, radii, types[pcs], recruit_tick[pcs]
 
 
-def scan_for(fov_deg: float) -> Any:
+def scan_for(fov_deg: float) -> ScanConfig:
     """The camera scan for the connectome's field of view (one source of truth): the
     default 64 rays up to 64°, one ray per degree beyond, so every 1° SBC offset of a
     wider view still gets a ray."""
