@@ -80,3 +80,37 @@ def test_wta_highest_unblocked_drive_wins(brain):
     assert seen[0] == [] and all(0 not in s for s in seen)  # the blocked winner never fires
     assert all(s == [7] for s in seen[-20:])  # the best unblocked one wins
     assert not any(_winner_after(brain, np.zeros(8), 50)[1:])  # no drive, no step
+
+
+def test_a_narrow_lmc_window_drives_only_near_the_desired_direction():
+    import pytest
+
+    from gridbot.connectome import Brain, Connectome
+    from gridbot.connectome.config import ConnectomeConfig
+    from gridbot.connectome.motor import lmc_window
+    from gridbot.connectome.sensory import sector_members
+    from gridbot.errors import ValidationError
+
+    for default in (None, 45.0):  # None: one sector, whatever the number of directions
+        assert np.array_equal(lmc_window(360, 8, default), sector_members(360, 8))
+    assert np.array_equal(lmc_window(360, 12, None), sector_members(360, 12))
+    with pytest.raises(ValidationError, match="lmc_window_deg.*at least 20"):
+        ConnectomeConfig.from_dict({"motor": {"lmc_window_deg": 15}})
+    with pytest.raises(ValidationError, match="lmc_window_deg.*at most 45"):
+        lmc_window(360, 8, 60.0)
+    brain = Brain(Connectome(ConnectomeConfig.from_dict({"motor": {"lmc_window_deg": 20}})),
+                  backend="numba", seed=0)  # fmt: skip
+    zero, bad = np.zeros(brain.n_sdc), []
+    for s in (0, 1):  # 0° (a bin centre) and 45° (a bin edge)
+        for off in range(-30, 31, 3):
+            h = (45 * s + off) % 360
+            brain.reset(heading_deg=float(h))
+            for _ in range(2):
+                brain.step(BLIND, NONE, (0.0, 0.0), zero, 0.0)
+            drive = 1.5 * np.eye(brain.n_sdc)[s]
+            for _ in range(45):
+                brain.step(BLIND, NONE, (0.0, 0.0), drive, 0.0)
+            lmc = bool(brain.spikes("lmc")[0])
+            if lmc != (-10 <= off < 10):
+                bad.append((s, off, lmc))
+    assert not bad, bad

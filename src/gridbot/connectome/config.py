@@ -294,7 +294,15 @@ class StepConfig(_Section):
 
 @dataclass(frozen=True)
 class MotorConfig(_Section):
-    """HD down-sampling, LMC/AMC and the linear (v, omega) readout."""
+    """HD down-sampling, LMC/AMC and the linear (v, omega) readout.
+
+    lmc_window_deg: the LMC drives forward while the heading is within half this angle of
+    the desired direction; ``None`` (the default) is one step direction's sector,
+    ``360 / step.n_directions`` (45°: the paper's "HDC down-sampled to 8"); a narrower
+    window turns (nearly) in place before driving. At least two AMC bins
+    (``2 x 360 / n_fine``, 20°): the AMC stops turning up to one bin off a direction that
+    lies on a bin edge, which must still be inside.
+    """
 
     n_fine: int = 36
     kv: float = 0.2
@@ -302,6 +310,7 @@ class MotorConfig(_Section):
     tau_readout: float = 0.05
     max_v: float = 0.3
     max_omega: float = 1.5
+    lmc_window_deg: float | None = None
     _checks = (
         ("n_fine", {"low": 2, "integer": True}),
         ("kv", NONNEG),
@@ -310,6 +319,18 @@ class MotorConfig(_Section):
         ("max_v", POS),
         ("max_omega", POS),
     )
+
+    def _extra(self) -> None:
+        if self.lmc_window_deg is None:
+            return
+        _num("MotorConfig.lmc_window_deg", self.lmc_window_deg, low=0, open_low=True, high=360)
+        low = 2 * 360.0 / self.n_fine  # the AMC stops up to one bin off (a direction on a
+        if self.lmc_window_deg < low:  # bin edge), so the window must reach a bin each side
+            raise ValidationError(
+                f"MotorConfig.lmc_window_deg: {self.lmc_window_deg}° is narrower than two "
+                f"AMC bins (2 x 360 / n_fine = {low:g}°): the AMC may stop turning outside "
+                f"it and the robot would never drive; use at least {low:g}"
+            )
 
 
 _SECTIONS: dict[str, type] = {

@@ -14,6 +14,8 @@
 - ``hd8`` (8 sectors of 45 deg centred on the SDC directions), ``hd36`` (10-degree bins):
   OR of the HDC cells they pool.
 - ``lmc`` (1): ``sum_s hd8[s] x sdc[s]``: forward only when heading's sector is desired.
+  With ``motor.lmc_window_deg`` set below the sector (45°) the ``hd8`` cells pool only the
+  HDC cells within half the window of their direction (turn before driving).
 - ``amc`` (2: CW, CCW): one tree ``hd36[b] x sdc[s]`` per (s, b), on the CCW cell when the
   shortest rotation from bin b to direction s is CCW (``(45 s - 10 b) mod 360`` in
   (0, 180]), on CW when in (180, 360), none when s lies in bin b; mutual inhibition (d1).
@@ -27,6 +29,7 @@ from gridbot.connectome.config import ConnectomeConfig
 from gridbot.connectome.sensory import sector_members
 from gridbot.connectome.units import circular_diff, threshold_unit
 from gridbot.engine import Multiply, Network, Population, Projection
+from gridbot.errors import ValidationError
 
 AMC_CW, AMC_CCW = 0, 1
 
@@ -38,6 +41,25 @@ def rotation_rule(desired_deg: np.ndarray, bin_deg: np.ndarray, bin_width: float
     out = np.where(d > 0, 1, -1)
     out = np.where(d == -180.0, 1, out)  # tie at 180 -> CCW
     return np.where(inside, 0, out)
+
+
+def lmc_window(n_hd: int, n_directions: int, window_deg: float | None) -> np.ndarray:
+    """``(n_hd, n_directions)`` 0/1: HDC cell k drives ``hd8[s]`` when its heading is in
+    ``[-w/2, w/2)`` of direction s (``None`` or ``w = 360 / n_directions``: the plain
+    sectors)."""
+    sector = 360.0 / n_directions
+    if window_deg is None:
+        window_deg = sector
+    if window_deg > sector:
+        raise ValidationError(
+            f"MotorConfig.lmc_window_deg: {window_deg}° is wider than one step direction's "
+            f"sector (360 / step.n_directions = {sector:g}°); use at most {sector:g}"
+        )
+    if window_deg == sector:
+        return sector_members(n_hd, n_directions)
+    d = circular_diff((np.arange(n_hd) * 360.0 / n_hd)[:, None],
+                      (np.arange(n_directions) * sector)[None, :])  # fmt: skip
+    return ((d >= -window_deg / 2) & (d < window_deg / 2)).astype(float)
 
 
 def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:
@@ -62,7 +84,7 @@ def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(Projection("sdc_exclusive", "sdc", "sdc", others * 1.0, delay=1, sign="inh"))
     net.add(Projection("bc_sdc", "bc", "sdc", block * st.block_weight, sign="inh"))
     net.add(threshold_unit("hd8", ns, dt))
-    net.add(Projection("hdc_hd8", "hdc", "hd8", sector_members(n_hd, ns)))
+    net.add(Projection("hdc_hd8", "hdc", "hd8", lmc_window(n_hd, ns, m.lmc_window_deg)))
     net.add(threshold_unit("hd36", nb, dt))
     net.add(Projection("hdc_hd36", "hdc", "hd36", sector_members(n_hd, nb)))
     net.add(threshold_unit("lmc", 1, dt))
