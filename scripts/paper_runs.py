@@ -48,9 +48,10 @@ def row(name: str, r: dict) -> str:
     c = r["collisions"]
     goals = sum(r["goal_recall"].values())
     path = " / ".join(f"{s['distance_m']:.0f}" for s in r["stages"])
+    reach = " / ".join(f"{s['reach']:.2f}" if "reach" in s else "–" for s in r["stages"])
     return (
         f"| {name} | {r['pc0']} | {r['pc1']} | {' / '.join(str(v) for v in c.values())} | "
-        f"{path} | "
+        f"{path} | {reach} | "
         f"{r['coverage']:.3f} | {r['map_precision']:.3f} / {r['map_recall']:.3f} | "
         f"{r['blind_bc_agreement']['precision']:.3f} / {r['blind_bc_agreement']['recall']:.3f} | "
         f"{_pr(r.get('blind_path_map'))} | "
@@ -82,10 +83,11 @@ def main() -> int:
         with ThreadPoolExecutor(a.jobs) as pool:
             reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick, a.config), todo))
     lines = [
-        "| run | PC0 | PC1 | collisions (per stage) | path per stage (m) | coverage | map P / R "
+        "| run | PC0 | PC1 | collisions (per stage) | path per stage (m) | reach per stage "
+        "| coverage | map P / R "
         "| blind BC P / R | blind-path map P / R | goals | heading err final (°) "
         "| position err final / max (m) | wall time |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     lines += [row(name, r) for (name, _), r in zip(todo, reports, strict=True)]
     (out / "summary.md").write_text("\n".join(lines) + "\n")

@@ -54,6 +54,8 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
     assert rep["seed"] == 2
     assert [s["seconds"] for s in rep["stages"]] == [6, 4, 4]
     assert all(s["distance_m"] >= 0 for s in rep["stages"])
+    assert all(0.0 <= s["reach"] <= 1.0 for s in rep["stages"])
+    assert rep["stages"][0]["reach"] > 0.0
     assert rep["stages"][0]["distance_m"] > 0.1  # the robot drives in the first stage
     assert rep["pc0"] + rep["pc1"] + rep["pc_unused"] == 500
     assert rep["blind_path_map"]["n"] == 4 * 100 // 50  # one sample per 0.5 s blind

@@ -1,7 +1,7 @@
 import numpy as np
 
 from gridbot.experiment.groundtruth import ray_distances, true_border_directions
-from gridbot.experiment.metrics import blind_path_map
+from gridbot.experiment.metrics import blind_path_map, free_points, path_reach
 from gridbot.world import Maze, MazeWorld
 from gridbot.world.geometry import sample_free_poses
 
@@ -46,3 +46,14 @@ def test_blind_path_map_scores_the_fired_bcs_against_the_walls_there():
     assert r["precision"] == len(half) / (len(half) + len(far))
     assert r["recall"] == len(half) / len(near)
     assert blind_path_map(maze, [], 36, 0.35)["n"] == 0
+
+
+def test_path_reach_is_the_share_of_free_space_near_the_path():
+    maze = Maze.default()
+    pts = free_points(maze)
+    assert path_reach(maze, pts) == 1.0
+    assert path_reach(maze, np.zeros((0, 2))) == 0.0
+    s = maze.start
+    one = path_reach(maze, [[s.x, s.y]])  # a disc of 0.25 m around one point
+    disc = np.hypot(pts[:, 0] - s.x, pts[:, 1] - s.y) <= 0.25
+    assert one == disc.mean() and 0.005 < one < 0.02

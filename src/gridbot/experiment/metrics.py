@@ -87,3 +87,17 @@ def blind_path_map(maze, samples: list, n_directions: int, near: float) -> dict:
         tp, int((recalled & ~truth).sum()), int((~recalled & truth).sum())
     )
     return {"precision": precision, "recall": recall, "n": int(len(samples))}
+
+
+def path_reach(maze, path_xy: np.ndarray, within: float = 0.25, resolution: float = 0.05) -> float:
+    """Fraction of the reachable free space (the ``free_points`` lattice) within
+    ``within`` metres of some point of ``path_xy`` ``(n, 2)``: how much of the maze a
+    stage visited (0.0 for an empty path)."""
+    from scipy.spatial import cKDTree
+
+    pts = free_points(maze, resolution)
+    path = np.asarray(path_xy, dtype=float).reshape(-1, 2)
+    if not len(pts) or not len(path):
+        return 0.0
+    d, _ = cKDTree(path).query(pts, distance_upper_bound=within)
+    return float((d <= within).mean())

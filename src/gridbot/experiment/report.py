@@ -24,13 +24,17 @@ def pose_errors(rec: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return ticks, herr, perr
 
 
-def stage_distances(rec: Path, n_stages: int) -> list[float]:
-    """Robot path length (m) per stage, from the true pose of the per-tick table."""
+def stage_paths(rec: Path, maze: Any, n_stages: int) -> tuple[list[float], list[float]]:
+    """Per stage, from the true pose of the per-tick table: the path length (m) and the
+    fraction of the free space within 0.25 m of the path (``metrics.path_reach``, on
+    every 10th tick)."""
     with h5py.File(rec, "r") as f:
         table = f["tick"][()]
     step = np.hypot(np.diff(table[:, 0]), np.diff(table[:, 1]))
-    stage = table[1:, 7].astype(np.int64)
-    return [float(step[stage == k].sum()) for k in range(n_stages)]
+    stage = table[:, 7].astype(np.int64)
+    dist = [float(step[stage[1:] == k].sum()) for k in range(n_stages)]
+    reach = [metrics.path_reach(maze, table[stage == k][::10, :2]) for k in range(n_stages)]
+    return dist, reach
 
 
 def build_report(run: Any, status: str) -> dict:
@@ -42,7 +46,7 @@ def build_report(run: Any, status: str) -> dict:
     c = run.counters
     blind = metrics.precision_recall(c.blind_tp, c.blind_fp, c.blind_fn)
     robot_s = run.tick * run.dt
-    dist = stage_distances(run.out / "recording.h5", len(run.protocol.stages))
+    dist, reach = stage_paths(run.out / "recording.h5", agent.maze, len(run.protocol.stages))
     return {
         "status": status,
         "seed": run.seed,
@@ -53,8 +57,9 @@ def build_report(run: Any, status: str) -> dict:
                 "strategy": st.strategy,
                 "vision": st.vision,
                 "distance_m": d,
+                "reach": r,
             }
-            for st, n, d in zip(run.protocol.stages, run.stage_ticks, dist, strict=True)
+            for st, n, d, r in zip(run.protocol.stages, run.stage_ticks, dist, reach, strict=True)
         ],
         "pc0": pc0,
         "pc1": pc1,
@@ -83,13 +88,13 @@ def _markdown(rep: dict) -> str:
     lines = [
         f"# Gridbot run (seed {rep['seed']}, {rep['status']})",
         "",
-        "| stage | robot time | path | collisions |",
-        "|---|---|---|---|",
+        "| stage | robot time | path | free space within 0.25 m of the path | collisions |",
+        "|---|---|---|---|---|",
     ]
     for st in rep["stages"]:
         lines.append(
             f"| {st['name']} | {st['seconds'] / 60:.1f} min | {st['distance_m']:.1f} m | "
-            f"{rep['collisions'][st['name']]} |"
+            f"{st['reach']:.2f} | {rep['collisions'][st['name']]} |"
         )
     g = ", ".join(f"{k}: {'yes' if v else 'no'}" for k, v in rep["goal_recall"].items())
     lines += [
