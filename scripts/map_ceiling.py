@@ -36,12 +36,6 @@ from gridbot.experiment.groundtruth import true_border_directions
 from gridbot.experiment.run import Run
 
 
-def _pr(recalled: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
-    tp = int((recalled & truth).sum())
-    return metrics.precision_recall(tp, int((recalled & ~truth).sum()),
-                                    int((~recalled & truth).sum()))  # fmt: skip
-
-
 def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
     """``(label, precision, recall, coverage)`` rows for the run in ``run_dir``."""
     agent = Run.load(run_dir).agent
@@ -56,21 +50,22 @@ def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
     for label, mask in (("learned, all PCs", types >= 0), ("learned, PC0 only", types == 0),
                         ("learned, PC1 only", types == 1)):  # fmt: skip
         rec = fire[:, mask].astype(float) @ W[mask] >= th
-        rows.append((label, *_pr(rec, truth), float(fire[:, mask].any(axis=1).mean())))
+        rows.append((label, *metrics.score(rec, truth), float(fire[:, mask].any(axis=1).mean())))
     rec = fire.astype(float) @ W >= th
     near = agent.border_near_m
     for tol in (0.1, 0.2):  # the same learned map, scored with a distance tolerance
         outer = true_border_directions(agent.maze, pts, W.shape[1], near + tol)
         inner = true_border_directions(agent.maze, pts, W.shape[1], max(near - tol, 1e-3))
-        p = _pr(rec, outer)[0]  # a recalled border counts if a wall is within near + tol
-        r = _pr(rec, inner)[1]  # a wall nearer than near - tol must be recalled
+        p = metrics.score(rec, outer)[0]  # a recalled border counts if a wall is within near + tol
+        r = metrics.score(rec, inner)[1]  # a wall nearer than near - tol must be recalled
         rows.append((f"learned, all PCs, tolerance {tol} m", p, r, float(fire.any(1).mean())))
     for q in (0.3, 0.5, 0.7):
         for label, mask in (("all PCs", types >= 0), ("PC0 only", types == 0)):
             F = fire[:, mask].astype(float)
             share = (F.T @ truth) / np.maximum(F.sum(axis=0), 1.0)[:, None]
             rec = F @ (share >= q) >= 1
-            rows.append((f"oracle q={q}, {label}", *_pr(rec, truth), float(F.any(1).mean())))
+            p, r = metrics.score(rec, truth)
+            rows.append((f"oracle q={q}, {label}", p, r, float(F.any(1).mean())))
     return rows
 
 
@@ -91,7 +86,7 @@ def lattice(maze, sizes=(0.1, 0.125, 0.15, 0.2, 0.25, 0.3, 0.5, 0.7), resolution
             np.add.at(share, lab, truth)
             share /= np.bincount(lab, minlength=n)[:, None]
             for q in (0.3, 0.4, 0.5, 0.6, 0.7):
-                p, r = _pr(share[lab] >= q, truth)
+                p, r = metrics.score(share[lab] >= q, truth)
                 if best is None or min(p, r) > min(best[1], best[2]):
                     best = (s, p, r, q, n, len(np.unique(lab[near])))
         rows.append(best)

@@ -51,9 +51,9 @@ def test_blind_path_map_scores_the_fired_bcs_against_the_walls_there():
 def test_path_reach_is_the_share_of_free_space_near_the_path():
     maze = Maze.default()
     pts = free_points(maze)
-    assert path_reach(maze, pts) == 1.0
-    assert path_reach(maze, np.zeros((0, 2))) == 0.0
+    assert path_reach(pts, pts) == 1.0
+    assert path_reach(pts, np.zeros((0, 2))) == 0.0
     s = maze.start
-    one = path_reach(maze, [[s.x, s.y]])  # a disc of 0.25 m around one point
+    one = path_reach(pts, [[s.x, s.y]])  # a disc of 0.25 m around one point
     disc = np.hypot(pts[:, 0] - s.x, pts[:, 1] - s.y) <= 0.25
     assert one == disc.mean() and 0.005 < one < 0.02

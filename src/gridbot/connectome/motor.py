@@ -45,21 +45,15 @@ def rotation_rule(desired_deg: np.ndarray, bin_deg: np.ndarray, bin_width: float
 
 def lmc_window(n_hd: int, n_directions: int, window_deg: float | None) -> np.ndarray:
     """``(n_hd, n_directions)`` 0/1: HDC cell k drives ``hd8[s]`` when its heading is in
-    ``[-w/2, w/2)`` of direction s (``None`` or ``w = 360 / n_directions``: the plain
+    ``[-w/2, w/2)`` of direction s (``None``: ``w = 360 / n_directions``, the plain
     sectors)."""
     sector = 360.0 / n_directions
-    if window_deg is None:
-        window_deg = sector
-    if window_deg > sector:
+    if window_deg is not None and window_deg > sector:
         raise ValidationError(
             f"MotorConfig.lmc_window_deg: {window_deg}° is wider than one step direction's "
             f"sector (360 / step.n_directions = {sector:g}°); use at most {sector:g}"
         )
-    if window_deg == sector:
-        return sector_members(n_hd, n_directions)
-    d = circular_diff((np.arange(n_hd) * 360.0 / n_hd)[:, None],
-                      (np.arange(n_directions) * sector)[None, :])  # fmt: skip
-    return ((d >= -window_deg / 2) & (d < window_deg / 2)).astype(float)
+    return sector_members(n_hd, n_directions, window_deg)
 
 
 def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:

@@ -34,13 +34,16 @@ def sbc_index(band, offset_deg, cfg: ConnectomeConfig):
     return np.asarray(band) * s.n_offsets + np.asarray(offset_deg) + s.half_fov
 
 
-def sector_members(n_fine: int, n_sectors: int) -> np.ndarray:
-    """``(n_fine, n_sectors)`` 0/1 pooling: fine cell k belongs to the sector whose centre
-    ``360 s / n_sectors`` is nearest (ties go to the higher sector)."""
+def sector_members(n_fine: int, n_sectors: int, width: float | None = None) -> np.ndarray:
+    """``(n_fine, n_sectors)`` 0/1 pooling: fine cell k belongs to sector s when its angle
+    is in ``[-width/2, width/2)`` of the centre ``360 s / n_sectors``; ``width`` defaults
+    to the sector spacing, so each cell joins the sector whose centre is nearest (ties go
+    to the higher sector)."""
+    half = (360.0 / n_sectors if width is None else width) / 2
     ang = np.arange(n_fine) * 360.0 / n_fine
     centre = np.arange(n_sectors) * 360.0 / n_sectors
     d = circular_diff(ang[:, None], centre[None, :])
-    return ((d >= -180.0 / n_sectors) & (d < 180.0 / n_sectors)).astype(float)
+    return ((d >= -half) & (d < half)).astype(float)
 
 
 def add_sensory(net: Network, cfg: ConnectomeConfig) -> list[str]:

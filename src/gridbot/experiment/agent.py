@@ -141,9 +141,8 @@ class Agent:
         buf.commit()
         if tick % self.decode_every == 0:
             pos = brain.position()
-            dt_buf, pose_buf = rec.buffer("decoded/tick"), rec.buffer("decoded/pose")
-            dt_buf.buf[dt_buf.n] = tick
-            dt_buf.commit()
+            rec.buffer("decoded/tick").put(tick)
+            pose_buf = rec.buffer("decoded/pose")
             row = pose_buf.row()
             row[0], row[1], row[2] = pos[0], pos[1], brain.heading_deg()
             pose_buf.commit()

@@ -17,6 +17,13 @@ def precision_recall(tp: int, fp: int, fn: int) -> tuple[float, float]:
     return float(precision), float(recall)
 
 
+def score(recalled: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    """``(precision, recall)`` of boolean ``recalled`` against boolean ``truth`` (same
+    shape), over all their entries."""
+    tp = int((recalled & truth).sum())
+    return precision_recall(tp, int((recalled & ~truth).sum()), int((~recalled & truth).sum()))
+
+
 def free_points(maze, resolution: float = 0.05) -> np.ndarray:
     """Cell centres of the reachable free space (robot centre positions, radius kept)."""
     fs = geometry.free_space_mask(maze, resolution, maze.robot.radius)
@@ -52,10 +59,7 @@ def map_quality(agent: Any, resolution: float = 0.05, goal_resolution: float = 0
     coverage = float(pc.any(axis=1).mean()) if len(pts) else 0.0
     recalled = agent.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
     truth = true_border_directions(maze, pts, recalled.shape[1], agent.border_near_m)
-    tp = int((recalled & truth).sum())
-    fp = int((recalled & ~truth).sum())
-    fn = int((~recalled & truth).sum())
-    precision, recall = precision_recall(tp, fp, fn)
+    precision, recall = score(recalled, truth)
     goals = {}
     for goal in maze.goals:
         gp = goal_points(maze, goal, agent.goal_near_m, goal_resolution)
@@ -81,21 +85,17 @@ def blind_path_map(maze, samples: list, n_directions: int, near: float) -> dict:
     recalled = np.zeros((len(samples), n_directions), dtype=bool)
     for k, (_, _, _, idx) in enumerate(samples):
         recalled[k, list(idx)] = True
-    truth = true_border_directions(maze, pts, n_directions, near)
-    tp = int((recalled & truth).sum())
-    precision, recall = precision_recall(
-        tp, int((recalled & ~truth).sum()), int((~recalled & truth).sum())
-    )
+    precision, recall = score(recalled, true_border_directions(maze, pts, n_directions, near))
     return {"precision": precision, "recall": recall, "n": int(len(samples))}
 
 
-def path_reach(maze, path_xy: np.ndarray, within: float = 0.25, resolution: float = 0.05) -> float:
-    """Fraction of the reachable free space (the ``free_points`` lattice) within
-    ``within`` metres of some point of ``path_xy`` ``(n, 2)``: how much of the maze a
-    stage visited (0.0 for an empty path)."""
+def path_reach(free: np.ndarray, path_xy: np.ndarray, within: float = 0.25) -> float:
+    """Fraction of the free-space lattice ``free`` (``free_points(maze)``, ``(m, 2)``)
+    within ``within`` metres of some point of ``path_xy`` ``(n, 2)``: how much of the maze
+    a stage visited (0.0 for an empty path)."""
     from scipy.spatial import cKDTree
 
-    pts = free_points(maze, resolution)
+    pts = np.asarray(free, dtype=float).reshape(-1, 2)
     path = np.asarray(path_xy, dtype=float).reshape(-1, 2)
     if not len(pts) or not len(path):
         return 0.0

@@ -42,6 +42,11 @@ class _Buffer:
         """The next row to fill in place; :meth:`commit` it afterwards (no copies)."""
         return self.buf[self.n]
 
+    def put(self, value) -> None:
+        """Append one row given as a value (e.g. a scalar of a 0-d series)."""
+        self.buf[self.n] = value
+        self.commit()
+
     def commit(self) -> None:
         self.n += 1
         if self.n == len(self.buf):

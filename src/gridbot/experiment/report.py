@@ -33,7 +33,8 @@ def stage_paths(rec: Path, maze: Any, n_stages: int) -> tuple[list[float], list[
     step = np.hypot(np.diff(table[:, 0]), np.diff(table[:, 1]))
     stage = table[:, 7].astype(np.int64)
     dist = [float(step[stage[1:] == k].sum()) for k in range(n_stages)]
-    reach = [metrics.path_reach(maze, table[stage == k][::10, :2]) for k in range(n_stages)]
+    free = metrics.free_points(maze)
+    reach = [metrics.path_reach(free, table[stage == k][::10, :2]) for k in range(n_stages)]
     return dist, reach
 
 

@@ -169,9 +169,8 @@ class Run:
         run.agent.set_state(state["agent"])
         for strat, s in zip(run.strategies, state["strategies"], strict=True):
             strat.set_state(s)
-        run.counters = state["counters"]
-        if not hasattr(run.counters, "blind_samples"):  # a checkpoint from before the field
-            run.counters.blind_samples = []
+        # rebuilt from the saved fields: a field added since the checkpoint gets its default
+        run.counters = Counters(**vars(state["counters"]))
         run.wall_seconds = state["wall_seconds"]
         return run, state
 
