@@ -1,5 +1,8 @@
 """Place-field size and uniqueness of a GC -> PC readout, over the default maze's free space.
 
+Research tool, not part of the ``gridbot`` command line (tests/test_scripts.py runs it
+once as a smoke test).
+
     .venv/bin/python scripts/field_analysis.py [--learn 80] [--seed 0]
 
 For each candidate (GC spacings, per-layer weights, firing fraction) a PC "learns" the
@@ -61,12 +64,12 @@ def evaluate(pts, mask, spacings, weights, fraction, learn: int, seed: int, res:
             "multi_blob": float(np.mean(multi)), "alias_area": float(np.mean(outside))}  # fmt: skip
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--learn", type=int, default=80, help="learning points per candidate")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--resolution", type=float, default=0.02, help="sampling grid (m)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     maze = Maze.default()
     fs = geometry.free_space_mask(maze, args.resolution, maze.robot.radius)
     gx, gy = np.meshgrid(fs.xs, fs.ys)

@@ -1,5 +1,8 @@
 """How good can the border map of a finished run be, given its place fields?
 
+Research tool, not part of the ``gridbot`` command line (tests/test_scripts.py runs it
+once as a smoke test):
+
     .venv/bin/python scripts/map_ceiling.py RUN_DIR [RUN_DIR ...]
 
 Loads each run's final checkpoint and scores the border map the way ``report.json`` does
@@ -33,29 +36,29 @@ import numpy as np
 from gridbot.connectome import decode
 from gridbot.experiment import metrics
 from gridbot.experiment.groundtruth import true_border_directions
-from gridbot.experiment.run import Run
+from gridbot.experiment.rundata import RunData
 
 
 def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
     """``(label, precision, recall, coverage)`` rows for the run in ``run_dir``."""
-    agent = Run.load(run_dir).agent
-    conn, sim = agent.brain.conn, agent.brain.sim
-    pts = metrics.free_points(agent.maze, 0.05)
+    data = RunData(run_dir)
+    conn, sim, maze = data.brain.conn, data.brain.sim, data.maze
+    pts = data.free_points(0.05)
     types = decode.pc_types(conn, sim)
     fire = decode.pc_firing(conn, sim, pts)
     W = sim.weights("pc_bc")
     th = conn.config.border.threshold
-    truth = true_border_directions(agent.maze, pts, W.shape[1], agent.border_near_m)
+    truth = true_border_directions(maze, pts, W.shape[1], data.border_near_m)
     rows = []
     for label, mask in (("learned, all PCs", types >= 0), ("learned, PC0 only", types == 0),
                         ("learned, PC1 only", types == 1)):  # fmt: skip
         rec = fire[:, mask].astype(float) @ W[mask] >= th
         rows.append((label, *metrics.score(rec, truth), float(fire[:, mask].any(axis=1).mean())))
     rec = fire.astype(float) @ W >= th
-    near = agent.border_near_m
+    near = data.border_near_m
     for tol in (0.1, 0.2):  # the same learned map, scored with a distance tolerance
-        outer = true_border_directions(agent.maze, pts, W.shape[1], near + tol)
-        inner = true_border_directions(agent.maze, pts, W.shape[1], max(near - tol, 1e-3))
+        outer = true_border_directions(maze, pts, W.shape[1], near + tol)
+        inner = true_border_directions(maze, pts, W.shape[1], max(near - tol, 1e-3))
         p = metrics.score(rec, outer)[0]  # a recalled border counts if a wall is within near + tol
         r = metrics.score(rec, inner)[1]  # a wall nearer than near - tol must be recalled
         rows.append((f"learned, all PCs, tolerance {tol} m", p, r, float(fire.any(1).mean())))
@@ -93,11 +96,11 @@ def lattice(maze, sizes=(0.1, 0.125, 0.15, 0.2, 0.25, 0.3, 0.5, 0.7), resolution
     return rows
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="*")
     ap.add_argument("--lattice", action="store_true", help="score ideal square tilings too")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     if a.lattice:
         from gridbot.world import Maze
 

@@ -1,5 +1,9 @@
 """Run the paper's protocol for several seeds and conditions and tabulate the reports.
 
+Research tool, not part of the ``gridbot`` command line (tests/test_scripts.py runs
+``--table-only`` as a smoke test). A condition whose folder already holds a run is
+refused by ``gridbot run`` (nothing is overwritten): tabulate it with ``--table-only``.
+
     .venv/bin/python scripts/paper_runs.py --out runs/paper [--quick] [--jobs 2]
     .venv/bin/python scripts/paper_runs.py --out runs/paper --table-only
     .venv/bin/python scripts/paper_runs.py --out runs/var --config var.yaml --only seed1 seed2
@@ -15,11 +19,12 @@ of the field of view dead during the stages with vision (seed 1). Each run is a
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+from gridbot.experiment.rundata import RunData
 
 NOISE_SIGMA = 0.01  # m/s and rad/s per tick
 
@@ -37,7 +42,7 @@ def run(out: Path, name: str, args: list[str], quick: bool, config: str | None =
     cmd = [sys.executable, "-m", "gridbot.cli", "run", "--out", str(folder), "--no-progress"]
     cmd += args + (["--quick"] if quick else []) + (["--config", config] if config else [])
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    return json.loads((folder / "report.json").read_text())
+    return RunData(folder).report
 
 
 def _pr(m: dict | None) -> str:
@@ -61,7 +66,7 @@ def row(name: str, r: dict) -> str:
     )
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="runs/paper")
     ap.add_argument("--quick", action="store_true")
@@ -71,14 +76,14 @@ def main() -> int:
     ap.add_argument("--config", help="gridbot run --config file for every run (a variant)")
     ap.add_argument("--seeds", nargs="*", type=int, default=[],
                     help="more noiseless seeds, run as conditions seedN")  # fmt: skip
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     conditions = CONDITIONS + [(f"seed{n}", ["--seed", str(n)]) for n in a.seeds]
     todo = [c for c in conditions if not a.only or c[0] in a.only]
     if a.table_only:
         todo = [c for c in todo if (out / c[0] / "report.json").exists()]
-        reports = [json.loads((out / c[0] / "report.json").read_text()) for c in todo]
+        reports = [RunData(out / c[0]).report for c in todo]
     else:
         with ThreadPoolExecutor(a.jobs) as pool:
             reports = list(pool.map(lambda c: run(out, c[0], c[1], a.quick, a.config), todo))

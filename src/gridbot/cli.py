@@ -20,7 +20,7 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("bench", "connectome"): ("gridbot.connectome.bench", "time the full connectome per tick"),
     ("census", None): ("gridbot.connectome.census", "neurons and synapses per layer"),
     ("world", "show"): ("gridbot.world.cli", "draw a world from above (and a camera view)"),
-    ("demo", None): ("gridbot.engine.demo", "a short engine demo that writes a spike raster"),
+    ("demo", None): ("gridbot.plots.demo", "a short engine demo that writes a spike raster"),
 }
 
 GROUP_HELP = {"bench": "benchmarks (print JSON)", "world": "inspect worlds"}

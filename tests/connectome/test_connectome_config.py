@@ -28,13 +28,21 @@ def test_unknown_key_suggests_close_name():
         ({"head_direction": {"n_cells": 7}}, r"n_cells: must be >= 8"),
         ({"head_direction": {"n_cells": 350}}, r"must divide 360"),
         ({"sensory": {"band_edges": [0.1, 0.5, 0.3]}}, r"must increase strictly"),
-        ({"dt": 0}, r"ConnectomeConfig.dt: must be > 0"),
+        ({"dt": 0.02}, r"ConnectomeConfig.dt: the tick is fixed at 0.01 s \(got 0.02\)"),
+        ({"sensory": {"fov_deg": 200}}, r"SensoryConfig.fov_deg: must be below 180 degrees"),
         ({"place": {"pc0_fraction": 1.5}}, r"pc0_fraction: must be <= 1"),
     ],
 )
 def test_bad_values_name_field_value_and_fix(data, match):
     with pytest.raises(ValidationError, match=match):
         ConnectomeConfig.from_dict(data)
+
+
+def test_the_tick_is_one_constant():
+    from gridbot.constants import TICK_S
+
+    cfg = ConnectomeConfig.from_dict({"dt": TICK_S})  # what earlier versions wrote
+    assert cfg.dt == TICK_S and "dt" not in cfg.to_dict()
 
 
 def test_wrong_type_is_a_type_error():

@@ -1,4 +1,5 @@
-"""The demo: the HD bump follows the rotation-cell count, and raster.png is written."""
+"""The demo: the HD bump follows the rotation-cell count, and ``gridbot demo`` writes
+raster.png (the command lives in ``gridbot.plots.demo``: the engine draws nothing)."""
 
 from __future__ import annotations
 
@@ -21,7 +22,9 @@ def test_bump_tracks_rotation_spikes():
 
 def test_demo_writes_raster(tmp_path, capsys):
     out = tmp_path / "demo"
-    assert demo.main(argparse.Namespace(out=str(out), seed=3, seconds=1.0)) == 0
+    from gridbot.plots import demo as demo_command
+
+    assert demo_command.main(argparse.Namespace(out=str(out), seed=3, seconds=1.0)) == 0
     png = out / "raster.png"
     assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert str(png) in capsys.readouterr().out

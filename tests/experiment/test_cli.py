@@ -1,6 +1,9 @@
-"""`gridbot run` end to end on a tiny protocol: every file of a run folder is written."""
+"""`gridbot run` end to end on a tiny protocol: every file of a run folder is written, and
+no run folder is ever overwritten without --force."""
 
+import hashlib
 import json
+import os
 
 import pytest
 import yaml
@@ -27,8 +30,9 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
     cfg.write_text(yaml.safe_dump(TINY))
     out = tmp_path / "run"
     assert main(["run", "--config", str(cfg), "--out", str(out), "--seed", "2"]) == 0
-    printed = capsys.readouterr().out
-    assert "[wall_follow]" in printed and "RTF" in printed  # progress lines per stage
+    printed = capsys.readouterr()
+    assert "[wall_follow]" in printed.err and "RTF" in printed.err  # the progress bar
+    assert printed.out.splitlines()[-1].startswith("done: ")
     for name in ("config.yaml", "world.yaml", "recording.h5", "checkpoint.pkl", "report.md"):
         assert (out / name).stat().st_size > 0, name
     rep = json.loads((out / "report.json").read_text())
@@ -96,3 +100,78 @@ def test_fault_and_noise_flags_reach_the_protocol(tmp_path):
     assert used["stages"][0]["dead_sectors"] == [[0.0, 29.0]]
     assert used["odometry"]["kind"] == "gaussian"
     assert used["odometry"]["sigma_v"] == used["odometry"]["sigma_omega"] == 0.02
+
+
+def _tiny(tmp_path, seconds=(3, 2, 2)):
+    cfg = tmp_path / "tiny.yaml"
+    tiny = json.loads(json.dumps(TINY))
+    for st, sec in zip(tiny["protocol"]["stages"], seconds, strict=True):
+        st["seconds"] = sec
+    cfg.write_text(yaml.safe_dump(tiny))
+    return cfg
+
+
+def _checksum(folder):
+    """SHA-256 over every file's relative path, bytes and mtime (nothing may change)."""
+    h = hashlib.sha256()
+    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+        h.update(str(path.relative_to(folder)).encode())
+        h.update(path.read_bytes())
+        h.update(str(path.stat().st_mtime_ns).encode())
+    return h.hexdigest()
+
+
+def test_out_refuses_a_folder_that_holds_a_run_and_force_replaces_it(tmp_path, capsys):
+    cfg, out = _tiny(tmp_path), tmp_path / "run"
+    argv = ["run", "--config", str(cfg), "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    before = _checksum(out)
+    capsys.readouterr()
+    assert main([*argv, "--seed", "5"]) == 2
+    err = capsys.readouterr().err
+    assert "holds a finished run" in err and f"--resume {out}" in err and "--force" in err
+    assert _checksum(out) == before  # byte for byte as it was
+    (tmp_path / "notes").mkdir()
+    (tmp_path / "notes" / "mine.txt").write_text("my notes")
+    assert main(["run", "--config", str(cfg), "--out", str(tmp_path / "notes")]) == 2
+    assert "not a run" in capsys.readouterr().err
+    assert (tmp_path / "notes" / "mine.txt").read_text() == "my notes"
+    assert main([*argv, "--seed", "5", "--force"]) == 0
+    assert yaml.safe_load((out / "config.yaml").read_text())["seed"] == 5
+
+
+def test_without_out_every_run_gets_a_new_folder_and_latest_follows(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = _tiny(tmp_path, (1, 1, 1))
+    for seed in ("1", "2"):
+        assert main(["run", "--config", str(cfg), "--seed", seed, "--no-progress"]) == 0
+    runs = sorted(p for p in (tmp_path / "runs").iterdir() if not p.is_symlink())
+    assert [yaml.safe_load((r / "config.yaml").read_text())["seed"] for r in runs] == [1, 2]
+    assert all((r / "report.json").exists() for r in runs)
+    latest = tmp_path / "runs" / "latest"
+    assert latest.is_symlink() and latest.resolve() == runs[1].resolve()
+    assert not os.path.isabs(os.readlink(latest))  # relative: the runs folder can move
+
+
+def test_latest_that_is_a_folder_is_left_alone(tmp_path, monkeypatch):
+    """An earlier version wrote runs/latest as a folder: it is never replaced."""
+    monkeypatch.chdir(tmp_path)
+    old = tmp_path / "runs" / "latest"
+    old.mkdir(parents=True)
+    (old / "report.json").write_text("{}")
+    assert main(["run", "--config", str(_tiny(tmp_path, (1, 1, 1))), "--no-progress"]) == 0
+    assert not old.is_symlink() and (old / "report.json").read_text() == "{}"
+
+
+def test_resume_prints_the_done_line(tmp_path, capsys):
+    from gridbot.experiment.protocol import Protocol
+    from gridbot.experiment.run import Run
+    from gridbot.world import Maze
+
+    protocol = Protocol.from_dict(yaml.safe_load(_tiny(tmp_path).read_text())["protocol"])
+    out = tmp_path / "run"
+    stopped = Run(out, Maze.default(), protocol, seed=2, progress=False, stop_after_ticks=520)
+    assert stopped.execute()["status"] == "interrupted"
+    assert main(["run", "--resume", str(out), "--no-progress"]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[-1].startswith("done: ") and str(out / "report.md") in printed[-1]

@@ -59,11 +59,6 @@ def test_blind_stops_when_a_retrace_finds_no_map():
     assert all(d.drive.max() == 0 for d in decs[13:])  # lost: no drive, the robot stops
     again = b.decide(_act(40, pc=True, lmc=False))  # a PC fires again: go on
     assert again.drive.max() > 0
-    wander = Blind(seed=1, outside_ticks=10, retrace=1.0, stop_when_lost=False)
-    wander.decide(_act(0, pc=True, sdc_dir=2))
-    for t in range(1, 11 + 20):
-        dec = wander.decide(_act(t, sdc_dir=2 if t <= 10 else 6))
-    assert dec.drive.max() > 0  # without stop_when_lost: a new excursion
 
 
 def test_explore_recruit_drive_pulses():
@@ -168,3 +163,36 @@ def test_blind_turns_away_from_the_recalled_border():
             b.decide(_act(0, pc=True, sdc_dir=1, heading=45.0))
             picks.add(_dir(b.decide(_act(1, pc=True, sdc_dir=1, heading=45.0, bc=bc))))
         assert picks == expected, away
+
+
+def test_retired_blind_flags_are_unknown_params():
+    """``small_turns`` and ``stop_when_lost`` kept earlier designs alive; they are retired
+    (docs/connectome.md "Configuration flags"), so asking for them is a named error."""
+    import pytest
+
+    from gridbot.errors import ValidationError
+    from gridbot.experiment.decision import make_strategy
+
+    for name in ("small_turns", "stop_when_lost"):
+        with pytest.raises(ValidationError, match=name):
+            make_strategy("blind", 0, False, {name: False}, where="protocol.stages['blind']")
+
+
+def test_strategies_take_the_connectomes_step_directions():
+    """``step.n_directions`` reaches the strategies: 16 directions turn back by 8 steps;
+    a count that is not a multiple of 4 is an error naming the field."""
+    import pytest
+
+    from gridbot.errors import ValidationError
+    from gridbot.experiment.decision import make_strategy
+
+    b = make_strategy("blind", 3, False, n_directions=16)
+    sdc = np.zeros(16, bool)
+    sdc[4] = True
+    act = Activity(tick=0, sdc=sdc, bc=np.zeros(36, bool), pc0_active=True, pc1_active=False,
+                   pc_recruited=False, border_near=False, lmc=True, moved=True,
+                   heading=lambda: 90.0)  # fmt: skip
+    dec = b.decide(act)
+    assert dec.drive.shape == (16,) and int(np.argmax(dec.drive)) == 4  # 90° = step 4 of 16
+    with pytest.raises(ValidationError, match="step.n_directions"):
+        make_strategy("explore", 0, n_directions=6)

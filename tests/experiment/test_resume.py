@@ -53,16 +53,21 @@ def test_resume_without_checkpoint_is_a_clear_error(tmp_path):
         Run.resume(tmp_path)
 
 
-def test_load_restores_a_finished_run_without_touching_its_recording(tmp_path, tiny_protocol):
+def test_rundata_reads_a_finished_run_without_touching_its_recording(tmp_path, tiny_protocol):
+    from gridbot.experiment.rundata import RunData
+
     run = Run(tmp_path / "a", Maze.default(), tiny_protocol, seed=3, progress=False)
     rep = run.execute()
     rec = tmp_path / "a" / "recording.h5"
     before = (rec.stat().st_size, rec.stat().st_mtime_ns)
-    loaded = Run.load(tmp_path / "a")
-    assert loaded.recorder is None and loaded.tick == run.tick
-    assert loaded.agent.pc_counts() == (rep["pc0"], rep["pc1"])
+    data = RunData(tmp_path / "a")
+    types = data.pc_types
+    assert (int((types == 0).sum()), int((types == 1).sum())) == (rep["pc0"], rep["pc1"])
     pts = np.array([[0.0, 0.5], [-2.4, 3.0]])
-    assert np.array_equal(loaded.agent.border_cells_at(pts), run.agent.border_cells_at(pts))
+    live = RunData(tmp_path / "a", brain=run.agent.brain)
+    assert np.array_equal(data.border_cells_at(pts), live.border_cells_at(pts))
+    assert data.n_ticks == run.tick
+    assert data.report == rep
     assert (rec.stat().st_size, rec.stat().st_mtime_ns) == before
     with h5py.File(rec, "r"):  # not left open or locked
         pass

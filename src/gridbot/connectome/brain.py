@@ -18,10 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from gridbot.connectome import decode
+from gridbot.connectome.activity import Activity
 from gridbot.connectome.connectome import Connectome
 from gridbot.connectome.encode import Encoder, EncoderStats
 from gridbot.connectome.grid import cell_index
-from gridbot.connectome.head_direction import CCW, CW, fine_offsets
+from gridbot.connectome.head_direction import CCW, CW, FWD, fine_offsets
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
 from gridbot.connectome.units import HYSTERESIS
 from gridbot.engine import Simulator
@@ -91,6 +92,14 @@ class Brain:
         self._i_lmc = self._sl["lmc"].start
         self._i_cw, self._i_ccw = self._sl["amc"].start + AMC_CW, self._sl["amc"].start + AMC_CCW
         self.n_sdc = cfg.step.n_directions
+        # what activity() reads (views of the spike vector: no copies per tick)
+        self._sp_views = {k: self._spiked[b.pop_slices[k]] for k in ("sdc", "bc", "pc")}
+        n_near = len(self.conn.sbc_offsets_deg)  # band 0 of the SBC grid
+        self._sp_views["near"] = self._spiked[b.pop_slices["sbc"]][:n_near]
+        self._near_left = self.conn.sbc_offsets_deg > 0  # CCW (left) of the heading
+        self._near_right = self.conn.sbc_offsets_deg < 0
+        self._i_fwd = b.pop_slices["speed"].start + FWD  # the forward speed cell
+        self._recruited = False  # a PC was recruited on the last tick
         self._ready = False
 
     def _new_log(self) -> Recruitment:
@@ -117,6 +126,7 @@ class Brain:
         self.encoder.reset()
         self._mt = [0.0, 0.0, 0.0]
         self.recruitment = self._new_log()
+        self._recruited = False
         x, y = (float(position[0]), float(position[1]))
         c = (x, y) if decode_centre is None else decode_centre
         self.centre = (float(c[0]), float(c[1]))
@@ -237,8 +247,10 @@ class Brain:
     def _after_tick(self) -> None:
         sp = self._spiked
         r0, r1 = sp[self._i_relay0], sp[self._i_relay1]
+        self._recruited = False
         if r0 or r1:
             if self._token_prev >= 0:
+                self._recruited = True
                 kind = 0 if r0 else 1
                 self.recruitment.events.append((self.sim.tick - 1, self._token_prev, kind))
                 self.recruitment.types[self._token_prev] = kind
@@ -269,6 +281,41 @@ class Brain:
         return v, max(-self._omega_max, min(self._omega_max, w))
 
     # ---- reading ---------------------------------------------------------------------
+    def activity(self, tick: int) -> Activity:
+        """What the decision module may read of the last tick (see :class:`Activity`);
+        its arrays are views of the live spike vector, valid until the next step."""
+        v, sp = self._sp_views, self._spiked
+        active = self.recruitment.types[np.flatnonzero(v["pc"])]
+        near = v["near"]
+        return Activity(
+            tick=tick,
+            heading=self.heading_deg,
+            sdc=v["sdc"],
+            bc=v["bc"],
+            pc0_active=bool((active == 0).any()),
+            pc1_active=bool((active == 1).any()),
+            pc_recruited=self._recruited,
+            border_near=bool(near.any()),
+            lmc=bool(sp[self._i_lmc]),
+            near_left=bool(near[self._near_left].any()),
+            near_right=bool(near[self._near_right].any()),
+            moved=bool(sp[self._i_fwd]),
+        )
+
+    @property
+    def spiked(self) -> np.ndarray:
+        """The whole network's spikes of the last tick (a live bool view, flat in the
+        order of :meth:`layer_slices`)."""
+        return self._spiked
+
+    def plastic_projections(self) -> list[str]:
+        """Names of the projections that learn (STDP), in network order."""
+        return [n for n, p in self.conn.network.projections.items() if p.plasticity is not None]
+
+    def layer_slices(self) -> dict[str, tuple[int, int]]:
+        """``population -> (start, stop)`` in :attr:`spiked` (for recordings)."""
+        return {k: (s.start, s.stop) for k, s in self.sim.built.pop_slices.items()}
+
     def spikes(self, population: str) -> np.ndarray:
         """Which cells of ``population`` fired on the last tick."""
         return self.sim.spikes(population)

@@ -8,6 +8,9 @@
   synapses of each plastic projection;
 - the mean fraction of neurons active per tick over a short synthetic drive (the
   benchmark's lawn-mower episode), overall and per layer.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

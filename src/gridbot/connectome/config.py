@@ -14,6 +14,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
+from gridbot.constants import MAX_FOV_DEG, TICK_S
 from gridbot.errors import ConfigTypeError, ValidationError, check_keys
 
 
@@ -127,11 +128,18 @@ class GridConfig(_Section):
 class SensoryConfig(_Section):
     """SBC: 1-degree angle-offset bins over the field of view x distance bands."""
 
+    #: the camera's field of view; the closed loop's depth scan covers exactly this
+    #: (one definition: ``experiment.agent.scan_for`` builds the world's scan from it)
     fov_deg: float = 58.0
     band_edges: tuple[float, ...] = (0.1, 0.35, 0.7, 1.5, 4.0)
-    _checks = (("fov_deg", {"low": 2, "high": 358}),)
+    _checks = (("fov_deg", {"low": 2}),)
 
     def _extra(self) -> None:
+        if not self.fov_deg < MAX_FOV_DEG:
+            raise ValidationError(
+                f"SensoryConfig.fov_deg: must be below {MAX_FOV_DEG:g} degrees, the widest "
+                f"camera the world's scan models (got {self.fov_deg!r})"
+            )
         e = self.band_edges
         if not isinstance(e, tuple) or len(e) < 2:
             raise ConfigTypeError(
@@ -348,9 +356,12 @@ _SECTIONS: dict[str, type] = {
 
 @dataclass(frozen=True)
 class ConnectomeConfig:
-    """The whole connectome's parameters (defaults = the documented connectome)."""
+    """The whole connectome's parameters (defaults = the documented connectome).
 
-    dt: float = 0.01
+    The tick is not a field: every population updates once per ``gridbot.constants.TICK_S``
+    (10 ms), the tick the world, the decoders and the recording share; :attr:`dt` reads it.
+    """
+
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
     head_direction: HeadDirectionConfig = field(default_factory=HeadDirectionConfig)
     grid: GridConfig = field(default_factory=GridConfig)
@@ -361,8 +372,12 @@ class ConnectomeConfig:
     step: StepConfig = field(default_factory=StepConfig)
     motor: MotorConfig = field(default_factory=MotorConfig)
 
+    @property
+    def dt(self) -> float:
+        """Seconds per tick (``gridbot.constants.TICK_S``, not configurable)."""
+        return TICK_S
+
     def __post_init__(self) -> None:
-        _num("ConnectomeConfig.dt", self.dt, **POS)
         for name, cls in _SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
                 raise ConfigTypeError(
@@ -386,13 +401,20 @@ class ConnectomeConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> ConnectomeConfig:
         """Build from a nested dict; missing keys take their defaults."""
+        if data is not None and not isinstance(data, dict):
+            raise ConfigTypeError(
+                f"ConnectomeConfig: expected a mapping (got {type(data).__name__})"
+            )
         data = dict(data or {})
-        if not isinstance(data, dict):
-            raise ConfigTypeError(f"ConnectomeConfig: expected a mapping (got {type(data)})")
-        check_keys("ConnectomeConfig", data, ["dt", *_SECTIONS])
+        if data.get("dt", TICK_S) != TICK_S:
+            raise ValidationError(
+                f"ConnectomeConfig.dt: the tick is fixed at {TICK_S} s (got {data['dt']!r}): "
+                f"the world's physics, the counters' quanta and the recording all step at "
+                f"it (gridbot.constants.TICK_S); remove 'dt' from the config"
+            )
+        data.pop("dt", None)  # written by earlier versions, always the fixed tick
+        check_keys("ConnectomeConfig", data, list(_SECTIONS))
         kwargs: dict[str, Any] = {}
-        if "dt" in data:
-            kwargs["dt"] = data["dt"]
         for name, sec in _SECTIONS.items():
             if name not in data:
                 continue

@@ -4,6 +4,9 @@ Everything reads the simulator's own arrays (spikes, voltages, ``sim.weights(...
 responses at arbitrary positions use the GC pattern the network would hold there and
 the *learned* weights, the same arrays the simulator steps (RatInABox's
 ``get_state(evaluate_at=...)`` idea), not a second model.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

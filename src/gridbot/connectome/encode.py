@@ -5,6 +5,9 @@
 - ``odometry`` ``(v m/s, omega rad/s)`` -> ``speed`` and ``rot`` (signed pairs, in the
   cells' own units). What the counters cannot count (more than one spike per tick) is
   clipped and counted in :attr:`Encoder.stats`, never silently lost.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

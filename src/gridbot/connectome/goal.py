@@ -5,6 +5,9 @@
   colour is seen while a border is near.
 - ``goalc`` (4): ``goal_vis`` (fixed) + ``pc`` (STDP, starts empty, gated by ``goal_vis``),
   so after learning GC -> PC -> GoalC recalls the goal with vision off.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

@@ -11,6 +11,9 @@
 - ``gc{L}``: memoryless, held by self-excitation (d1), shifted by
   ``neighbour (d1) x integrator (d0)`` trees and left by ``self (d1) x integrator (d0)``
   (inhibitory). The whole pattern (a disc with flanks) translates rigidly.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

@@ -17,6 +17,9 @@
   (latches clear) unless pair j fired in the same tick (then it crossed o_j after the
   wrap: unchanged), and symmetrically for CW. The residual is then
   ``-1/2 + 1/(2K) + (1/K) sum_j latch_j`` cells, to within 1/(2K).
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

@@ -19,6 +19,9 @@
 - ``amc`` (2: CW, CCW): one tree ``hd36[b] x sdc[s]`` per (s, b), on the CCW cell when the
   shortest rotation from bin b to direction s is CCW (``(45 s - 10 b) mod 360`` in
   (0, 180]), on CW when in (180, 360), none when s lies in bin b; mutual inhibition (d1).
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

@@ -1,9 +1,12 @@
 """Place cells (PC), the token chain that picks the next free PC, and recruitment relays.
 
 - ``relay0`` (1): border drive = any near SBC (d0); ``relay1`` (1): the decision module's
-  recruitment drive (input port). Both are inhibited by every PC spike of the last tick
-  (d1): a relay fires only when a drive is present and no PC fired. ``relay0`` inhibits
-  ``relay1`` (d0), so at most one relay fires per tick.
+  recruitment drive (input port). By default (typed recruitment,
+  ``place.border_recruit_in_pc1`` / ``place.general_recruit_in_pc0``) ``relay0`` is
+  inhibited (d1) by ``pc0_tag`` (fires whenever a PC0 fires) and ``relay1`` by ``pc1_tag``
+  (whenever a PC1 fires); with a flag false, by every PC spike of the last tick (the
+  paper's text: a relay fires only when a drive is present and no PC fired). ``relay0``
+  inhibits ``relay1`` (d0), so at most one relay fires per tick.
 - ``token`` (500): one active cell = the next free PC. Held by self-excitation (d1);
   a relay spike (d1) moves it one cell on (``token[i-1] x relay`` / ``token[i] x relay``
   inhibitory). After the last PC there is no token: the pool is exhausted.
@@ -18,6 +21,9 @@
   GC -> PC projection).
   (One GC -> PC projection per layer instead of one per type halves the tick's dominant
   cost; see docs/connectome.md.)
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

@@ -12,6 +12,9 @@
   ``border.vision_overrides_recall`` (default) the recalled input counts only while
   vision is silent (``seeing`` = any SBC, inhibits the recall): with vision the BCs say
   what the camera sees, blind they say what the PCs recall.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
 """
 
 from __future__ import annotations

@@ -1,8 +1,25 @@
-"""The spiking engine: descriptions, build, numpy and numba backends, simulator."""
+"""The spiking engine: descriptions, build, numpy and numba backends, simulator.
 
+The descriptions and the build load with the package (numpy only); the simulator and its
+backends load on first use (PEP 562), so importing a submodule such as
+``gridbot.engine.bench`` for its command-line arguments stays light.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from gridbot._lazy import attach
+
+# eager: ``build`` is also the name of a submodule, which a lazy name cannot shadow
 from gridbot.engine.build import Built, build
 from gridbot.engine.description import STDP, Multiply, Network, Population, Probe, Projection
-from gridbot.engine.simulator import SimState, Simulator, SpikeRecord
+
+_LAZY = {
+    "SimState": "gridbot.engine.simulator",
+    "Simulator": "gridbot.engine.simulator",
+    "SpikeRecord": "gridbot.engine.simulator",
+}
 
 __all__ = [
     "STDP",
@@ -17,3 +34,9 @@ __all__ = [
     "SpikeRecord",
     "build",
 ]
+
+if TYPE_CHECKING:
+    from gridbot.engine.simulator import SimState, Simulator, SpikeRecord
+
+
+__getattr__, __dir__ = attach(__name__, _LAZY)

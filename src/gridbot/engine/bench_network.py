@@ -1,4 +1,4 @@
-"""A network with the paper's layer sizes and DESIGN.md §3-like structured wiring, and a
+"""A network with the paper's layer sizes and structured wiring like the connectome's, and a
 plausible input driver, for timing the engine (``gridbot bench engine``).
 
 It is not the connectome (that lives in :mod:`gridbot.connectome`); it only has the same

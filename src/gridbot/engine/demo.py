@@ -1,5 +1,5 @@
-"""``gridbot demo``: a small head-direction ring and velocity integrators, driven for a
-few seconds, drawn as a spike raster (``raster.png`` in ``--out``).
+"""The engine demo network: a small head-direction ring and velocity integrators, driven
+for a few seconds (``gridbot demo`` draws it as a spike raster: :mod:`gridbot.plots.demo`).
 
 The ring has 36 cells (10 degrees each) holding one bump by delay-1 self-excitation; a
 CCW (CW) rotation-cell spike shifts the bump by one cell through HD(i-1) x CCW
@@ -10,9 +10,6 @@ weights (E, N, W, S), so their rates follow the heading as it turns.
 """
 
 from __future__ import annotations
-
-import argparse
-from pathlib import Path
 
 import numpy as np
 
@@ -66,35 +63,3 @@ def run_demo(seconds: float = 5.0, backend: str = "numpy", seed: int = 1) -> Sim
             inputs["hdc"] = np.isin(np.arange(N_HD), [35, 0, 1]) * 2.0
         sim.step(inputs)
     return sim
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", default="runs/demo", help="output folder (default: %(default)s)")
-    parser.add_argument("--seed", type=int, default=1, help="run seed (default: %(default)s)")
-    parser.add_argument("--seconds", type=float, default=5.0, help="robot seconds to simulate")
-    parser.add_argument("--backend", default="numpy", choices=["numpy", "numba"])
-
-
-def main(args: argparse.Namespace) -> int:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from gridbot.plots.raster import raster
-
-    out = Path(getattr(args, "out", "runs/demo"))
-    out.mkdir(parents=True, exist_ok=True)
-    seconds = float(getattr(args, "seconds", 5.0))
-    sim = run_demo(seconds, getattr(args, "backend", "numpy"), int(getattr(args, "seed", 1)))
-    data = {k: sim.data[f"{k}.spikes"] for k in ("rot", "speed", "vint", "hdc")}
-    fig, ax = plt.subplots(figsize=(10, 6), constrained_layout=True)
-    raster(data, ax, dt=sim.network.dt, markersize=3.0,
-           title="Engine demo: HD ring shifted by rotation cells (CW = rot 0, CCW = rot 1); "
-                 "velocity integrators E, N, W, S")  # fmt: skip
-    path = out / "raster.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    counts = {k: len(v) for k, v in data.items()}
-    print(f"gridbot demo: {sim.tick} ticks ({seconds:g} s), spikes {counts}; wrote {path}")
-    return 0

@@ -21,11 +21,11 @@ Conventions (see ``docs/engine.md``):
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-import scipy.sparse as sp
 
 from gridbot.errors import ConfigTypeError, ValidationError, suggest
 
@@ -159,7 +159,8 @@ class STDP:
 
 
 def _weights_array(value, where: str) -> np.ndarray:
-    if sp.issparse(value):
+    sp = sys.modules.get("scipy.sparse")  # a sparse value means scipy is loaded already
+    if sp is not None and sp.issparse(value):
         value = value.toarray()
     return _frozen_array(value, np.float64, where)
 

@@ -1,4 +1,10 @@
-"""``gridbot run``: the paper's experiment end to end (paper §6, DESIGN.md §5 and §7)."""
+"""``gridbot run``: the paper's experiment end to end (paper §6; docs/experiment.md).
+
+Every run gets a folder that is never overwritten: without ``--out`` a new one under
+``runs/`` (``runs/latest`` links to the newest); ``--out DIR`` must be empty or new, and
+a DIR that holds anything is refused unless ``--force`` (see
+:mod:`gridbot.experiment.folders`).
+"""
 
 from __future__ import annotations
 
@@ -10,7 +16,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", help="world file (YAML or ROS map YAML); default: double T-maze")
     parser.add_argument("--config", help="YAML with 'protocol:' and/or 'connectome:' sections")
     parser.add_argument("--seed", type=int, default=1, help="run seed (default: %(default)s)")
-    parser.add_argument("--out", default="runs/latest", help="run folder (default: %(default)s)")
+    parser.add_argument(
+        "--out",
+        help="run folder, new or empty (default: a new folder under runs/, linked as runs/latest)",
+    )
+    parser.add_argument(
+        "--force", action="store_true", help="with --out: replace the run already in that folder"
+    )
     parser.add_argument("--quick", action="store_true", help="~10 robot-minutes preset for demos")
     parser.add_argument("--resume", metavar="DIR", help="continue the stopped run in DIR")
     parser.add_argument(
@@ -25,24 +37,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="half of the field of view dead during stages with vision",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress lines")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def main(args: argparse.Namespace) -> int:
+def protocol_and_config(args: argparse.Namespace):
+    """The protocol and connectome config that ``args`` ask for (``--quick``,
+    ``--config``, ``--odometry-noise``, ``--dead-fov``)."""
     from dataclasses import replace
 
     import yaml
 
     from gridbot.errors import ValidationError, check_keys
     from gridbot.experiment.protocol import OdometryNoise, Protocol
-    from gridbot.experiment.run import Run
-    from gridbot.world import Maze
 
-    if args.resume:
-        run = Run.resume(args.resume, progress=not args.no_progress)
-        rep = run.execute()
-        return 0 if rep.get("status") == "complete" else 130
-    protocol = Protocol.quick() if args.quick else Protocol()
+    protocol = Protocol.quick() if args.quick else Protocol.paper()
     connectome_config = None
     if args.config:
         path = Path(args.config)
@@ -68,19 +76,47 @@ def main(args: argparse.Namespace) -> int:
                 for st in protocol.stages
             ),
         )
+    return protocol, connectome_config
+
+
+def main(args: argparse.Namespace) -> int:
+    from gridbot.errors import ValidationError
+    from gridbot.experiment import folders
+    from gridbot.experiment.report import done_line
+    from gridbot.experiment.run import Run
+    from gridbot.world import Maze
+
+    if args.resume:
+        if args.out or args.force:
+            raise ValidationError(
+                "--resume DIR continues the run in DIR; leave out --out and --force"
+            )
+        run = Run.resume(args.resume, progress=not args.no_progress)
+        print(f"gridbot run: resuming {args.resume} at robot minute {run.tick * run.dt / 60:.1f}")
+        rep = run.execute()
+        if rep.get("status") != "complete":
+            return 130
+        print(done_line(rep, run.out))
+        return 0
+    if args.force and not args.out:
+        raise ValidationError("--force replaces the run in --out DIR; give --out DIR with it")
+    protocol, connectome_config = protocol_and_config(args)
     maze = Maze.from_yaml(args.world) if args.world else Maze.default()
-    run = Run(args.out, maze, protocol, args.seed, connectome_config, progress=not args.no_progress)
+    if args.out:  # checked before anything is built or written
+        folders.claim(args.out, force=args.force)
+    run = Run(args.out or folders.DEFAULT_ROOT, maze, protocol, args.seed, connectome_config,
+              progress=not args.no_progress)  # fmt: skip
+    if not args.out:  # made only now: a run that cannot be built leaves no empty folder
+        run.out = folders.new_run_folder(args.seed)
+    out = run.out
+    latest = folders.point_latest(out) if not args.out else None
+    where = f"{out}" + (f" ({latest} links to it)" if latest else "")
     print(
-        f"gridbot run: {protocol.total_seconds / 60:.0f} robot-minutes, seed {args.seed}, "
-        f"writing to {args.out}"
+        f"gridbot run: {protocol.total_seconds / 60:.1f} robot-minutes, seed {args.seed}, "
+        f"writing to {where}"
     )
     rep = run.execute()
     if rep.get("status") != "complete":
         return 130
-    print(
-        f"done: {rep['pc0']} PC0 + {rep['pc1']} PC1, collisions {rep['collisions']}, "
-        f"coverage {rep['coverage']:.2f}, map P/R {rep['map_precision']:.2f}/"
-        f"{rep['map_recall']:.2f}, {rep['real_time_factor']:.0f}x real time; "
-        f"see {Path(args.out) / 'report.md'}"
-    )
+    print(done_line(rep, out))
     return 0

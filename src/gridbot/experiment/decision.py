@@ -1,80 +1,58 @@
 """The decision module: the control decision signal of paper §6.1.
 
-Each strategy reads only network activity (an :class:`Activity`: this tick's spikes of
-HDC, PC, BC, SDC, GoalC and the recruitment relays, and which PCs are PC0/PC1 as held
-in the learned weights) plus the stage's mode, and writes the SDC decision drive (8
-values, one per direction 0°, 45°, ..., 315°) and the PC1 recruitment drive. None of them
-ever sees the true pose or the true map.
+Each strategy reads only network activity (an :class:`~gridbot.connectome.Activity`
+from ``Brain.activity``: this tick's spikes of SDC, BC, PC, the near SBCs, LMC and the
+forward speed cell, the decoded heading on demand) plus the stage's mode, and writes the
+SDC decision drive (one value per step direction, 8 by default: 0°, 45°, ..., 315°) and
+the PC1 recruitment drive. None of them ever sees the true pose or the true map.
+Abbreviations: ``docs/glossary.md``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from gridbot.errors import check_keys
+from gridbot.connectome.activity import Activity
+from gridbot.errors import ValidationError, check_keys
 
+__all__ = ["Activity", "Blind", "Decision", "Explore", "Strategy", "WallFollow", "make_strategy"]
+
+#: the paper's 8 step directions (0°, 45°, ..., 315°); ``step.n_directions`` may be any
+#: multiple of 4 (the strategies turn by quarter and half turns)
 N_DIRECTIONS = 8
 #: decision drive of the chosen direction (SDC threshold is 1; leaky SDCs need more)
 DRIVE = 1.5
 
 
 @dataclass
-class Activity:
-    """What the decision module may read, as of the last network tick."""
-
-    tick: int
-    sdc: np.ndarray  # bool (8,)
-    bc: np.ndarray  # bool (n_bc,) border cells (vision and/or recall)
-    pc0_active: bool
-    pc1_active: bool
-    pc_recruited: bool  # a PC was recruited this tick (a relay fired with a free PC)
-    border_near: bool  # some near sensory border cell fired (vision)
-    lmc: bool = False
-    #: near SBCs fired on the left (positive offsets) / right (negative offsets) of the view
-    near_left: bool = False
-    near_right: bool = False
-    #: the forward speed cell fired (3 mm of odometry travel)
-    moved: bool = False
-    #: decodes the heading from the HDC bump on demand (degrees; NaN with no bump)
-    heading: Callable[[], float] = lambda: float("nan")
-
-    @property
-    def heading_deg(self) -> float:
-        return self.heading()
-
-    @property
-    def pc_active(self) -> bool:
-        return self.pc0_active or self.pc1_active
-
-
-@dataclass
 class Decision:
-    drive: np.ndarray  # (8,) SDC decision drive
+    drive: np.ndarray  # (n_directions,) SDC decision drive
     recruit: float  # PC1 recruitment drive
 
 
-def _one_hot(d: int, strength: float = DRIVE) -> np.ndarray:
-    out = np.zeros(N_DIRECTIONS)
-    out[d % N_DIRECTIONS] = strength
+def _one_hot(d: int, n: int = N_DIRECTIONS, strength: float = DRIVE) -> np.ndarray:
+    out = np.zeros(n)
+    out[d % n] = strength
     return out
 
 
-def ranked_drive(order: list[int], top: float = 1.0, step: float = 0.05) -> np.ndarray:
+def ranked_drive(
+    order: list[int], top: float = 1.0, step: float = 0.05, n: int = N_DIRECTIONS
+) -> np.ndarray:
     """Graded drive: ``order[0]`` strongest, then the others, for the SDC WTA."""
-    out = np.zeros(N_DIRECTIONS)
+    out = np.zeros(n)
     for rank, d in enumerate(order):
-        out[d % N_DIRECTIONS] = max(top - rank * step, 0.0)
+        out[d % n] = max(top - rank * step, 0.0)
     return out
 
 
-def heading_direction(heading_deg: float) -> int:
-    """The SDC direction nearest a heading."""
+def heading_direction(heading_deg: float, n: int = N_DIRECTIONS) -> int:
+    """The SDC direction nearest a heading (of ``n`` directions)."""
     if not np.isfinite(heading_deg):
         return 0
-    return int(np.round(heading_deg / 45.0)) % N_DIRECTIONS
+    return int(np.round(heading_deg / (360.0 / n))) % n
 
 
 @dataclass
@@ -84,8 +62,16 @@ class Strategy:
     seed: int = 0
     blocked_ticks: int = 25  # ticks with the driven SDC silent before it counts as blocked
     state: dict = field(default_factory=dict)
+    #: SDC directions (the connectome's ``step.n_directions``; a multiple of 4)
+    n_directions: int = N_DIRECTIONS
 
     def __post_init__(self) -> None:
+        n = self.n_directions
+        if isinstance(n, bool) or not isinstance(n, int) or n < 4 or n % 4:
+            raise ValidationError(
+                f"step.n_directions: the decision strategies turn by quarter and half turns, "
+                f"so it must be a multiple of 4 (got {n!r}); use 8 (the paper's) or 4, 12, 16"
+            )
         self.rng = np.random.Generator(np.random.PCG64(self.seed))
 
     def get_state(self) -> dict:
@@ -99,14 +85,13 @@ class Strategy:
         raise NotImplementedError
 
     # helpers shared by the strategies
-    @staticmethod
-    def _clearance(act: Activity) -> np.ndarray:
+    def _clearance(self, act: Activity) -> np.ndarray:
         """Per SDC direction, the angle (degrees) to the nearest firing BC (180: none)."""
-        n = act.bc.size
+        n, m = act.bc.size, self.n_directions
         if not act.bc.any():
-            return np.full(N_DIRECTIONS, 180.0)
+            return np.full(m, 180.0)
         bc_deg = (np.flatnonzero(act.bc) + 0.5) * 360.0 / n  # bin centres
-        d_deg = np.arange(N_DIRECTIONS) * 360.0 / N_DIRECTIONS
+        d_deg = np.arange(m) * 360.0 / m
         diff = np.abs((d_deg[:, None] - bc_deg[None, :] + 180.0) % 360.0 - 180.0)
         return diff.min(axis=1)
 
@@ -149,7 +134,7 @@ class WallFollow(Strategy):
         s = self.state
         s["seen_l"] = s.get("seen_l", 0) + int(act.near_left)
         s["seen_r"] = s.get("seen_r", 0) + int(act.near_right)
-        side = s.get("side", 2)
+        side = s.get("side", self.n_directions // 4)  # +: the wall on the left, 90°
         if s["seen_t"] == self.adapt_after:
             seen_wall, seen_other = (s["seen_l"], s["seen_r"]) if side > 0 else (
                 s["seen_r"], s["seen_l"])  # fmt: skip
@@ -161,22 +146,23 @@ class WallFollow(Strategy):
     def decide(self, act: Activity) -> Decision:
         s = self.state
         if "d" not in s:
-            s.update(d=heading_direction(act.heading_deg), mode="seek", t=0, lost=0, seen_t=0)
+            d0 = heading_direction(act.heading_deg, self.n_directions)
+            s.update(d=d0, mode="seek", t=0, lost=0, seen_t=0)
         s["t"] += 1
         s["seen_t"] += 1
         side = self._adapt_side(act)
-        d = s["d"]
+        d, n = s["d"], self.n_directions
         if s["mode"] == "seek":  # go straight until a wall blocks, then put it on the side
             if self._silent_for(act, d) >= self.blocked_ticks:
-                s.update(d=(d - side) % 8, mode="follow", t=0, lost=0)
+                s.update(d=(d - side) % n, mode="follow", t=0, lost=0)
         elif s["mode"] == "follow":
             s["lost"] = 0 if act.pc0_active else s["lost"] + 1
             if self._silent_for(act, d) >= self.blocked_ticks:
-                s.update(d=(d - side) % 8, t=0, lost=0)  # inner corner: turn away
+                s.update(d=(d - side) % n, t=0, lost=0)  # inner corner: turn away
             elif s["lost"] >= self.probe_after:
                 s.update(mode="probe", t=0, moved=0)
         else:  # probe towards the wall side
-            w = (d + side) % 8
+            w = (d + side) % n
             s["moved"] = s.get("moved", 0) + int(act.lmc)
             # the wall is seen (a PC0 is recruited there if none fires); blind, a PC0 of
             # the learned route is as good as seeing the wall
@@ -186,8 +172,8 @@ class WallFollow(Strategy):
                 s.update(d=w, mode="follow", t=0, lost=0)  # outer corner: turn towards
             elif self._silent_for(act, w) >= self.blocked_ticks:
                 s.update(mode="follow", t=0, lost=0)
-            return Decision(_one_hot(w), self.recruit)
-        return Decision(_one_hot(s["d"]), self.recruit)
+            return Decision(_one_hot(w, n), self.recruit)
+        return Decision(_one_hot(s["d"], n), self.recruit)
 
 
 @dataclass
@@ -206,7 +192,7 @@ class Explore(Strategy):
     recruit_every: int = 1
 
     def _new_direction(self, exclude: int | None = None) -> int:
-        choices = [k for k in range(N_DIRECTIONS) if k != exclude]
+        choices = [k for k in range(self.n_directions) if k != exclude]
         return int(self.rng.choice(choices))
 
     def decide(self, act: Activity) -> Decision:
@@ -219,7 +205,7 @@ class Explore(Strategy):
                 d=self._new_direction(exclude=s["d"]),
                 left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
             )
-        return Decision(_one_hot(s["d"]), self._recruit_drive(act))
+        return Decision(_one_hot(s["d"], self.n_directions), self._recruit_drive(act))
 
     def _recruit_drive(self, act: Activity) -> float:
         every = max(1, int(self.recruit_every))
@@ -237,13 +223,13 @@ class Blind(Explore):
     until a PC fires again (at most ``retrace`` x the excursion), then tries another
     direction (not the one that led out). Excursions into unmapped space are therefore at most
     ``outside_ticks`` ticks of travel long (~8 cm at 0.2 m/s). If the retrace ends
-    without any PC firing the robot is lost: it stops (``stop_when_lost``) rather than
-    start new excursions from there (chained excursions from inexact returns random-walk
-    into walls: measured, docs/connectome.md "Closed-loop tuning").
+    without any PC firing the robot is lost: it stops rather than start new excursions
+    from there (chained excursions from inexact returns random-walk into walls: measured,
+    docs/connectome.md "Closed-loop tuning").
 
     A direction is left when a recalled border comes within ``avoid_deg`` of it, when its
     SDC stays silent (blocked); the new one is the clearest direction at most
-    ``away_steps`` (2: 90°) from the old (``small_turns``; none: the nearest clear one), so
+    ``away_steps`` steps (2 of 45°: 90°) from the old (0: the nearest clear one), so
     the robot turns away from the border and runs along
     corridors instead of spinning between the borders recalled by neighbouring place
     fields (measured: docs/results.md). When the robot stalls (forward motor drive
@@ -258,18 +244,13 @@ class Blind(Explore):
     recruit: float = 0.0
     #: a retrace goes back at most ``retrace`` x the excursion (+ 5 ticks) looking for a PC
     retrace: float = 2.0
-    #: when a recalled border turns the robot, take the clear direction nearest the
-    #: current one (False: any clear direction at random)
-    small_turns: bool = True
-    #: with ``small_turns``: take the clearest direction at most this many 45° steps
-    #: from the old one (turn away from the recalled border, not along it; 0: the
-    #: nearest clear direction)
+    #: when a recalled border turns the robot, take the clearest direction at most this
+    #: many steps (of 360° / n_directions) from the old one (turn away from the recalled
+    #: border, not along it; 0: the nearest clear direction)
     away_steps: int = 2
     #: stalled: this many ticks of forward motor drive (LMC) without a forward speed-cell
     #: spike means an unrecalled obstacle ahead; the direction counts as blocked (0: off)
     stall_ticks: int = 12
-    #: when a retrace ends without a PC firing, stop instead of wandering on
-    stop_when_lost: bool = True
 
     def _stalled(self, act: Activity) -> bool:
         s = self.state
@@ -282,14 +263,13 @@ class Blind(Explore):
     def _clear_direction(
         self, clear: np.ndarray, exclude: int | None = None, near: int | None = None
     ) -> int:
-        near = near if self.small_turns else None
         return _pick(self.rng, clear, self.avoid_deg, exclude, near, self.away_steps)
 
     def decide(self, act: Activity) -> Decision:
-        s = self.state
+        s, n = self.state, self.n_directions
         if "d" not in s:
             s.update(
-                d=heading_direction(act.heading_deg),
+                d=heading_direction(act.heading_deg, n),
                 mode="go",
                 out=0,
                 left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
@@ -302,12 +282,13 @@ class Blind(Explore):
                 s["out"] += 1
             if s["out"] >= self.outside_ticks:  # left the map: retrace the excursion
                 back_left = int(self.retrace * s["out"]) + 5
-                s.update(mode="back", back=(s["d"] + 4) % 8, back_left=back_left, led_out=s["d"])
+                back = (s["d"] + n // 2) % n
+                s.update(mode="back", back=back, back_left=back_left, led_out=s["d"])
             else:
                 clear = self._clearance(act)
                 near_wall = clear[s["d"]] < self.avoid_deg
                 if self._stalled(act):  # an obstacle the map lacks: back off the way we came
-                    s.update(stall=0, d=(s["d"] + 4) % 8,
+                    s.update(stall=0, d=(s["d"] + n // 2) % n,
                              left=int(self.rng.exponential(self.mean_run_ticks)) + 1)  # fmt: skip
                 elif (s["left"] <= 0 or near_wall
                         or self._silent_for(act, s["d"]) >= self.blocked_ticks):  # fmt: skip
@@ -318,7 +299,7 @@ class Blind(Explore):
         if s["mode"] == "back":
             s["back_left"] -= int(act.lmc)
             blocked = self._silent_for(act, s["back"]) >= self.blocked_ticks
-            if s["back_left"] <= 0 and not act.pc_active and self.stop_when_lost:
+            if s["back_left"] <= 0 and not act.pc_active:
                 s["mode"] = "lost"  # retraced without finding the map: stay put
             elif act.pc_active or s["back_left"] <= 0 or blocked:
                 s.update(
@@ -328,13 +309,13 @@ class Blind(Explore):
                     left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                 )
             else:
-                return Decision(_one_hot(s["back"]), self.recruit)
+                return Decision(_one_hot(s["back"], n), self.recruit)
         if s["mode"] == "lost":
             if act.pc_active:  # a PC fires again (e.g. drift back into a field)
                 s.update(mode="go", out=0)
             else:
-                return Decision(np.zeros(N_DIRECTIONS), self.recruit)
-        return Decision(_one_hot(s["d"]), self.recruit)
+                return Decision(np.zeros(n), self.recruit)
+        return Decision(_one_hot(s["d"], n), self.recruit)
 
 
 def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
@@ -343,9 +324,10 @@ def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
     ``exclude``; with ``near``, one of those the fewest steps from ``near``, or with
     ``away`` > 0 the clearest of those at most ``away`` steps from it); if there is none,
     the clearest one."""
-    ok = [k for k in range(N_DIRECTIONS) if k != exclude and clear[k] >= avoid]
+    n = clear.size
+    ok = [k for k in range(n) if k != exclude and clear[k] >= avoid]
     if ok and near is not None:
-        steps = [min((k - near) % N_DIRECTIONS, (near - k) % N_DIRECTIONS) for k in ok]
+        steps = [min((k - near) % n, (near - k) % n) for k in ok]
         within = [k for k, st in zip(ok, steps, strict=True) if st <= away]
         if within:
             best = max(clear[k] for k in within)
@@ -358,18 +340,25 @@ def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
 
 
 def make_strategy(
-    name: str, seed: int, vision: bool = True, params: dict | None = None, where: str = ""
+    name: str,
+    seed: int,
+    vision: bool = True,
+    params: dict | None = None,
+    where: str = "",
+    n_directions: int = N_DIRECTIONS,
 ) -> Strategy:
     """The strategy ``name``; without vision it never asks for recruitment (the map is
     what was learned with vision). ``params`` set its fields (checked: unknown names are
-    an error naming ``where`` and the valid ones)."""
+    an error naming ``where`` and the valid ones); ``n_directions`` is the connectome's
+    ``step.n_directions``."""
     table = {"wall_follow": WallFollow, "explore": Explore, "blind": Blind}
     cls = table[name]
     kw: dict = {} if vision else {"recruit": 0.0}
     if cls is WallFollow:
         kw["vision"] = vision
     if params:
-        allowed = [f.name for f in fields(cls) if f.name not in ("seed", "state", "vision")]
+        fixed = ("seed", "state", "vision", "n_directions")
+        allowed = [f.name for f in fields(cls) if f.name not in fixed]
         check_keys(f"{where or name}.params", params, allowed)
         kw.update(params)
-    return cls(seed=seed, **kw)
+    return cls(seed=seed, n_directions=n_directions, **kw)

@@ -1,5 +1,11 @@
-"""Learned-map metrics (DESIGN.md §7), computed from the learned weights with the
-connectome's own decoders and compared with ground truth from the world's geometry."""
+"""Learned-map metrics (docs/experiment.md "Figures of merit"), computed from the learned
+weights with the connectome's own decoders and compared with ground truth from the
+world's geometry. The learned network is read through a
+:class:`~gridbot.experiment.rundata.RunData`.
+
+Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
+``docs/glossary.md``.
+"""
 
 from __future__ import annotations
 
@@ -47,23 +53,24 @@ def goal_points(maze, goal, depth: float, resolution: float = 0.05) -> np.ndarra
     return pts[geometry.is_free(maze, pts, maze.robot.radius)]
 
 
-def map_quality(agent: Any, resolution: float = 0.05, goal_resolution: float = 0.01) -> dict:
-    """Coverage, BC map precision/recall and goal recall of what the network learned.
+def map_quality(data: Any, resolution: float = 0.05, goal_resolution: float = 0.01) -> dict:
+    """Coverage, BC map precision/recall and goal recall of what the network learned
+    (``data``: a :class:`~gridbot.experiment.rundata.RunData`).
 
     Goal recall is sampled on a finer lattice (``goal_resolution``) than the map: place
     fields can be a few cm across, and a 5 cm lattice in front of a goal can miss them all.
     """
-    maze = agent.maze
+    maze = data.maze
     pts = free_points(maze, resolution)
-    pc = agent.place_cells_at(pts)  # (N, n_pc) bool
+    pc = data.place_cells_at(pts)  # (N, n_pc) bool
     coverage = float(pc.any(axis=1).mean()) if len(pts) else 0.0
-    recalled = agent.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
-    truth = true_border_directions(maze, pts, recalled.shape[1], agent.border_near_m)
+    recalled = data.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
+    truth = true_border_directions(maze, pts, recalled.shape[1], data.border_near_m)
     precision, recall = score(recalled, truth)
     goals = {}
     for goal in maze.goals:
-        gp = goal_points(maze, goal, agent.goal_near_m, goal_resolution)
-        fired = agent.goal_cells_at(gp)[:, goal.colour_id] if len(gp) else np.zeros(0, bool)
+        gp = goal_points(maze, goal, data.goal_near_m, goal_resolution)
+        fired = data.goal_cells_at(gp)[:, goal.colour_id] if len(gp) else np.zeros(0, bool)
         goals[goal.colour] = bool(fired.any())
     return {
         "coverage": coverage,
@@ -72,6 +79,30 @@ def map_quality(agent: Any, resolution: float = 0.05, goal_resolution: float = 0
         "goal_recall": goals,
         "n_points": int(len(pts)),
     }
+
+
+def field_blobs(fs: Any, fire: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centre ``(k, 2)`` and equivalent radius ``(k,)`` of the largest blob of each of
+    ``k`` place fields, given where each fires over the free-space mask ``fs``
+    (``fire``: ``(fs.mask.sum(), k)`` bool); NaN centre and radius 0 for an empty field."""
+    from scipy import ndimage
+
+    gx, gy = np.meshgrid(fs.xs, fs.ys)
+    k = fire.shape[1]
+    centres = np.full((k, 2), np.nan)
+    radii = np.zeros(k)
+    grid = np.zeros(fs.mask.shape, bool)
+    for j in range(k):  # analysis only, once per run
+        grid[:] = False
+        grid[fs.mask] = fire[:, j]
+        labels, n = ndimage.label(grid, structure=np.ones((3, 3)))
+        if n == 0:
+            continue
+        sizes = np.bincount(labels.ravel())[1:]
+        big = labels == 1 + int(np.argmax(sizes))
+        centres[j] = gx[big].mean(), gy[big].mean()
+        radii[j] = np.sqrt(big.sum() * fs.resolution**2 / np.pi)
+    return centres, radii
 
 
 def blind_path_map(maze, samples: list, n_directions: int, near: float) -> dict:

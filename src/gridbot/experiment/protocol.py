@@ -133,6 +133,26 @@ class Protocol:
         return sum(s.seconds for s in self.stages)
 
     @classmethod
+    def paper(cls) -> Protocol:
+        """The paper's protocol (§6.1) as we run it: 30 min wall-follow (the paper's), 30
+        min explore (the paper gives no length) and 120 min blind (the paper: "more than
+        2 hours"): 3 h in all, where the paper reports a 2.5 h experiment."""
+        return cls()
+
+    @classmethod
+    def named(cls, name: str) -> Protocol:
+        """A preset by name: ``"paper"`` or ``"quick"``."""
+        presets = {"paper": cls.paper, "quick": cls.quick}
+        if name not in presets:
+            from gridbot.errors import suggest
+
+            raise ValidationError(
+                f"protocol: no preset {name!r}{suggest(name, presets)}; give 'paper', "
+                f"'quick' or a Protocol"
+            )
+        return presets[name]()
+
+    @classmethod
     def quick(cls) -> Protocol:
         """About 10 robot-minutes: 3 min wall-follow, 3 min explore, 4 min blind."""
         return cls(

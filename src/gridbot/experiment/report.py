@@ -1,71 +1,61 @@
-"""``report.json``, ``report.md`` and the figures a run leaves (paper §6, DESIGN.md §7)."""
+"""``report.json``, ``report.md`` and the figures a run leaves (paper §6; every figure of
+merit is defined in docs/experiment.md). Everything is read through
+:class:`~gridbot.experiment.rundata.RunData`."""
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
-import h5py
 import numpy as np
 
 from gridbot.experiment import metrics
+from gridbot.experiment.rundata import RunData
+from gridbot.experiment.scoring import Counters
 
 
-def pose_errors(rec: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(ticks, heading error in degrees, position error in m) at the decoded samples."""
-    with h5py.File(rec, "r") as f:
-        table = f["tick"][()]
-        ticks = f["decoded/tick"][()]
-        dec = f["decoded/pose"][()]
-    true = table[ticks, :3]
-    herr = np.abs((dec[:, 2] - true[:, 2] + 180.0) % 360.0 - 180.0)
-    perr = np.hypot(dec[:, 0] - true[:, 0], dec[:, 1] - true[:, 1])
-    return ticks, herr, perr
-
-
-def stage_paths(rec: Path, maze: Any, n_stages: int) -> tuple[list[float], list[float]]:
+def stage_paths(data: RunData) -> tuple[list[float], list[float]]:
     """Per stage, from the true pose of the per-tick table: the path length (m) and the
     fraction of the free space within 0.25 m of the path (``metrics.path_reach``, on
     every 10th tick)."""
-    with h5py.File(rec, "r") as f:
-        table = f["tick"][()]
+    table, stage = data.table, data.stage_index
     step = np.hypot(np.diff(table[:, 0]), np.diff(table[:, 1]))
-    stage = table[:, 7].astype(np.int64)
+    n_stages = len(data.stages)
     dist = [float(step[stage[1:] == k].sum()) for k in range(n_stages)]
-    free = metrics.free_points(maze)
+    free = metrics.free_points(data.maze)
     reach = [metrics.path_reach(free, table[stage == k][::10, :2]) for k in range(n_stages)]
     return dist, reach
 
 
-def build_report(run: Any, status: str) -> dict:
+def build_report(data: RunData, counters: Counters, status: str, wall_seconds: float) -> dict:
     """All figures of merit of a finished run, as plain JSON-able data."""
-    agent = run.agent
-    _, herr, perr = pose_errors(run.out / "recording.h5")
-    pc0, pc1 = agent.pc_counts()
-    maps = metrics.map_quality(agent)
-    c = run.counters
+    _, herr, perr = data.pose_errors()
+    types = data.pc_types
+    pc0, pc1 = int((types == 0).sum()), int((types == 1).sum())
+    maps = metrics.map_quality(data)
+    c = counters
     blind = metrics.precision_recall(c.blind_tp, c.blind_fp, c.blind_fn)
-    robot_s = run.tick * run.dt
-    dist, reach = stage_paths(run.out / "recording.h5", agent.maze, len(run.protocol.stages))
+    robot_s = data.n_ticks * data.dt
+    dist, reach = stage_paths(data)
+    protocol = data.protocol
     return {
         "status": status,
-        "seed": run.seed,
+        "seed": data.seed,
         "stages": [
             {
                 "name": st.name,
-                "seconds": n * run.dt,
+                "seconds": (sp.stop - sp.start) * data.dt,
                 "strategy": st.strategy,
                 "vision": st.vision,
                 "distance_m": d,
                 "reach": r,
             }
-            for st, n, d, r in zip(run.protocol.stages, run.stage_ticks, dist, reach, strict=True)
+            for st, sp, d, r in zip(protocol.stages, data.stages, dist, reach, strict=True)
         ],
         "pc0": pc0,
         "pc1": pc1,
-        "pc_unused": agent.n_pc - pc0 - pc1,
-        "pc_out_of_cells_events": agent.out_of_cells_events(),
+        "pc_unused": int(types.size) - pc0 - pc1,
+        "pc_out_of_cells_events": int(data.brain.recruitment.exhausted),
         "collisions": dict(c.collisions),
         "collision_ticks": list(c.collision_ticks),
         "coverage": maps["coverage"],
@@ -73,19 +63,23 @@ def build_report(run: Any, status: str) -> dict:
         "map_recall": maps["recall"],
         "blind_bc_agreement": {"precision": blind[0], "recall": blind[1]},
         "blind_path_map": metrics.blind_path_map(
-            agent.maze, c.blind_samples, agent.n_bc, agent.border_near_m
-        ),
+            data.maze,
+            c.blind_samples,
+            data.brain.conn.config.border.n_directions,
+            data.border_near_m,
+        ),  # fmt: skip
         "goal_recall": maps["goal_recall"],
         "heading_error_deg": {"final": float(herr[-1]), "max": float(herr.max())},
         "position_error_m": {"final": float(perr[-1]), "max": float(perr.max())},
-        "odometry_noise": run.protocol.odometry.kind,
+        "odometry_noise": protocol.odometry.kind,
         "robot_seconds": robot_s,
-        "wall_seconds": run.wall_seconds,
-        "real_time_factor": robot_s / max(run.wall_seconds, 1e-9),
+        "wall_seconds": wall_seconds,
+        "real_time_factor": robot_s / max(wall_seconds, 1e-9),
     }
 
 
-def _markdown(rep: dict) -> str:
+def markdown(rep: dict) -> str:
+    """``report.md``: the report as a table and a list."""
     lines = [
         f"# Gridbot run (seed {rep['seed']}, {rep['status']})",
         "",
@@ -133,12 +127,24 @@ FIGURES = (
 )
 
 
-def write_report(run: Any, status: str, figures: bool = True) -> dict:
-    rep = build_report(run, status)
-    (run.out / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
-    (run.out / "report.md").write_text(_markdown(rep))
-    if figures:
-        from gridbot.plots import experiment as fig
+def done_line(rep: dict, out: Any) -> str:
+    """The one-line summary ``gridbot run`` prints when a run (or a resume) finishes."""
+    return (
+        f"done: {rep['pc0']} PC0 + {rep['pc1']} PC1, collisions {rep['collisions']}, "
+        f"coverage {rep['coverage']:.2f}, map P/R {rep['map_precision']:.2f}/"
+        f"{rep['map_recall']:.2f}, {rep['real_time_factor']:.0f}x real time; "
+        f"see {out}/report.md"
+    )
 
-        fig.all_figures(run, rep)
+
+def write_report(run: Any, status: str, figures: bool = True) -> dict:
+    """Write ``report.json``, ``report.md`` and (``figures``) the figures of ``run``."""
+    data = RunData(run.out, brain=run.agent.brain)
+    rep = build_report(data, run.counters, status, run.wall_seconds)
+    (run.out / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
+    (run.out / "report.md").write_text(markdown(rep))
+    if figures:
+        from gridbot.experiment.figures import all_figures
+
+        all_figures(data)
     return rep

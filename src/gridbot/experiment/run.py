@@ -3,46 +3,31 @@
 ``Run(out_dir, maze, protocol, seed).execute()`` runs every stage, writes the recording as it
 goes, checkpoints every few robot-minutes and leaves a report. ``Run.resume(out_dir)`` picks
 a stopped run up from its last checkpoint and continues to the result an uninterrupted run
-would have produced (same recording, same report but for wall-clock fields).
+would have produced (same recording, same report but for wall-clock fields). ``Run`` writes
+into the folder it is given; :func:`gridbot.run` and ``gridbot run`` choose and check it
+(:mod:`gridbot.experiment.folders`).
 """
 
 from __future__ import annotations
 
-import json
-import os
-import pickle
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
-from gridbot.errors import ValidationError
+from gridbot.constants import TICK_S
+from gridbot.experiment import checkpoint
 from gridbot.experiment.agent import Agent
 from gridbot.experiment.decision import Strategy, make_strategy
 from gridbot.experiment.protocol import Protocol, Stage
 from gridbot.experiment.recorder import Recorder
+from gridbot.experiment.recording import RunRecording
+from gridbot.experiment.rundata import RECORDING
+from gridbot.experiment.scoring import Counters, Scorer
 from gridbot.seeding import derive_int
-
-CHECKPOINT = "checkpoint.pkl"
-RECORDING = "recording.h5"
-CHECKPOINT_VERSION = 1
-
-
-@dataclass
-class Counters:
-    """Everything the report needs that accumulates tick by tick (checkpointed)."""
-
-    collisions: dict[str, int] = field(default_factory=dict)
-    collision_ticks: list[int] = field(default_factory=list)
-    blind_tp: int = 0
-    blind_fp: int = 0
-    blind_fn: int = 0
-    #: (tick, true x, true y, firing BC indices) every ``Agent.blind_sample_every`` blind
-    #: ticks: the recalled map the robot used, scored against the walls where it was
-    blind_samples: list = field(default_factory=list)
 
 
 class Run:
@@ -59,6 +44,8 @@ class Run:
         progress: bool = True,
         stop_after_ticks: int | None = None,
     ) -> None:
+        from gridbot.connectome.config import ConnectomeConfig
+
         self.out = Path(out_dir)
         self.maze = maze
         self.protocol = protocol
@@ -66,9 +53,10 @@ class Run:
         self.connectome_config = connectome_config
         self.progress = progress
         self.stop_after_ticks = stop_after_ticks  # for tests: simulate a kill mid-way
-        self.dt = 0.01
+        self.dt = TICK_S
         self.stage_ticks = [int(round(s.seconds / self.dt)) for s in protocol.stages]
         self.total_ticks = sum(self.stage_ticks)
+        cfg = connectome_config or ConnectomeConfig()
         self.strategies: list[Strategy] = [  # first: a bad strategy parameter fails fast
             make_strategy(
                 s.strategy,
@@ -76,14 +64,23 @@ class Run:
                 s.vision,
                 s.params,
                 where=f"protocol.stages[{s.name!r}]",
+                n_directions=cfg.step.n_directions,
             )  # fmt: skip
             for s in protocol.stages
         ]
         self.agent = Agent(maze, protocol, seed, connectome_config)
-        self.counters = Counters(collisions={s.name: 0 for s in protocol.stages})
+        self.scorer = Scorer(
+            [s.name for s in protocol.stages],
+            np.degrees(self.agent.base.ray_angles),
+            float(cfg.sensory.band_edges[1]),
+        )
         self.tick = 0
         self.wall_seconds = 0.0
-        self.recorder: Recorder | None = None
+        self.recording: RunRecording | None = None
+
+    @property
+    def counters(self) -> Counters:
+        return self.scorer.counters
 
     # ---- files ------------------------------------------------------------------------------
     def _write_inputs(self) -> None:
@@ -94,83 +91,55 @@ class Run:
         (self.out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
         self.maze.to_yaml(self.out / "world.yaml")
 
-    def _open_recording(self, mode: str) -> Recorder:
-        rec = Recorder(self.out / RECORDING, mode)
-        if mode == "w":
-            self.agent.declare_recording(rec)
-            rec.attrs()["seed"] = self.seed
-            rec.attrs()["dt"] = self.dt
-            rec.attrs()["stages"] = json.dumps(
-                [
-                    {"name": s.name, "ticks": n}
-                    for s, n in zip(self.protocol.stages, self.stage_ticks, strict=True)
-                ]
-            )
-        return rec
+    def _new_recording(self) -> RunRecording:
+        import json
+
+        recording = RunRecording(Recorder(self.out / RECORDING, "w"))
+        stages = [{"name": s.name, "ticks": n}
+                  for s, n in zip(self.protocol.stages, self.stage_ticks, strict=True)]  # fmt: skip
+        attrs = {"seed": self.seed, "dt": self.dt, "stages": json.dumps(stages)}
+        recording.declare(self.agent.brain, attrs)
+        return recording
 
     # ---- checkpoints ------------------------------------------------------------------------
     def checkpoint(self) -> None:
-        assert self.recorder is not None
-        self.recorder.flush()
-        state = {
-            "version": CHECKPOINT_VERSION,
-            "tick": self.tick,
-            "agent": self.agent.get_state(),
-            "strategies": [s.get_state() for s in self.strategies],
-            "counters": self.counters,
-            "recorder": self.recorder.position(),
-            "wall_seconds": self.wall_seconds,
-        }
-        tmp = self.out / (CHECKPOINT + ".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, self.out / CHECKPOINT)
-
-    @classmethod
-    def load(cls, out_dir: str | Path, *, progress: bool = False) -> Run:
-        """The run in ``out_dir`` as of its last checkpoint (for analysis: the network,
-        world and strategies restored; the recording is not opened or touched)."""
-        run, _ = cls._restore(Path(out_dir), progress)
-        return run
+        assert self.recording is not None
+        self.recording.rec.flush()
+        checkpoint.write(
+            self.out,
+            {
+                "tick": self.tick,
+                "agent": self.agent.get_state(),
+                "strategies": [s.get_state() for s in self.strategies],
+                "counters": self.counters,
+                "recorder": self.recording.rec.position(),
+                "wall_seconds": self.wall_seconds,
+            },
+        )
 
     @classmethod
     def resume(cls, out_dir: str | Path, *, progress: bool = True) -> Run:
         """A run restored from ``out_dir``'s config, world and last checkpoint, its
         recording cut back to the checkpoint, ready to :meth:`execute` on."""
         run, state = cls._restore(Path(out_dir), progress)
-        run.recorder = Recorder(run.out / RECORDING, "a")
-        run.recorder.truncate(state["recorder"], keep_snapshots_before=run.tick)
+        run.recording = RunRecording(Recorder(run.out / RECORDING, "a"))
+        run.recording.rec.truncate(state["recorder"], keep_snapshots_before=run.tick)
         return run
 
     @classmethod
     def _restore(cls, out: Path, progress: bool) -> tuple[Run, dict]:
-        from gridbot.connectome.config import ConnectomeConfig
-        from gridbot.world import Maze
+        from gridbot.experiment.rundata import RunData
 
-        ck = out / CHECKPOINT
-        if not ck.exists():
-            raise ValidationError(
-                f"--resume {out}: no {CHECKPOINT} in that folder; start a new run instead"
-            )
-        cfg = yaml.safe_load((out / "config.yaml").read_text())
-        protocol = Protocol.from_dict(cfg["protocol"], where=f"{out}/config.yaml: protocol")
-        cc = cfg.get("connectome")
-        cc = ConnectomeConfig.from_dict(cc) if cc is not None else None
-        run = cls(
-            out, Maze.from_yaml(out / "world.yaml"), protocol, cfg["seed"], cc, progress=progress
-        )
-        with open(ck, "rb") as fh:
-            state = pickle.load(fh)
-        if state.get("version") != CHECKPOINT_VERSION:
-            raise ValidationError(
-                f"{ck}: checkpoint version {state.get('version')} is not supported"
-            )
+        state = checkpoint.read(out)
+        data = RunData(out)
+        cc = data.connectome_config if data.config.get("connectome") is not None else None
+        run = cls(out, data.maze, data.protocol, data.seed, cc, progress=progress)
         run.tick = state["tick"]
         run.agent.set_state(state["agent"])
         for strat, s in zip(run.strategies, state["strategies"], strict=True):
             strat.set_state(s)
         # rebuilt from the saved fields: a field added since the checkpoint gets its default
-        run.counters = Counters(**vars(state["counters"]))
+        run.scorer.counters = Counters(**vars(state["counters"]))
         run.wall_seconds = state["wall_seconds"]
         return run, state
 
@@ -187,14 +156,16 @@ class Run:
         """Run (or continue) to the end; returns the report dict. Ctrl-C stops cleanly."""
         from gridbot.experiment.report import write_report
 
-        if self.recorder is None:
+        if self.recording is None:
             self._write_inputs()
-            self.recorder = self._open_recording("w")
+            self.recording = self._new_recording()
             self.agent.start()
+        agent, recording, scorer = self.agent, self.recording, self.scorer
         dt = self.dt
         every_ck = max(1, int(round(self.protocol.checkpoint_every_s / dt)))
         every_w = max(1, int(round(self.protocol.weight_snapshot_every_s / dt)))
         every_p = max(1, int(round(self.protocol.progress_every_s / dt)))
+        bar = _Progress(self) if self.progress else None
         status = "complete"
         t_wall = time.perf_counter()
         wall_before = self.wall_seconds
@@ -202,52 +173,77 @@ class Run:
             while self.tick < self.total_ticks:
                 k, stage = self.stage_at(self.tick)
                 end = min(sum(self.stage_ticks[: k + 1]), self.total_ticks)
-                self.agent.enter_stage(stage)
+                agent.enter_stage(stage)
                 strategy = self.strategies[k]
                 while self.tick < end:
-                    self.agent.tick(self.tick, strategy, stage, self.counters, self.recorder)
-                    self.tick += 1
-                    if self.tick % every_w == 0:
-                        self.agent.snapshot_weights(self.recorder, self.tick)
-                    if self.tick % every_p == 0 and self.progress:
+                    tick = self.tick
+                    obs = agent.tick(tick, strategy)
+                    recording.tick(tick, agent, obs, k)
+                    scorer.tick(tick, stage, agent, obs, agent.activity)
+                    self.tick = tick = tick + 1
+                    if tick % every_w == 0:
+                        recording.snapshot_weights(agent.brain, tick)
+                    if bar is not None and tick % every_p == 0:
                         self.wall_seconds = wall_before + time.perf_counter() - t_wall
-                        self._print_progress(stage)
-                    if self.tick % every_ck == 0:
+                        bar.update(stage)
+                    if tick % every_ck == 0:
                         self.wall_seconds = wall_before + time.perf_counter() - t_wall
                         self.checkpoint()
-                    if self.stop_after_ticks is not None and self.tick >= self.stop_after_ticks:
+                    if self.stop_after_ticks is not None and tick >= self.stop_after_ticks:
                         raise KeyboardInterrupt
         except KeyboardInterrupt:
             status = "interrupted"
         finally:
             self.wall_seconds = wall_before + time.perf_counter() - t_wall
+            if bar is not None:
+                bar.update(self.stage_at(max(self.tick - 1, 0))[1])
+                bar.close()
         if status == "interrupted":
-            self.recorder.flush()
+            recording.rec.flush()
             if self.progress:
                 print(
-                    f"\ninterrupted at tick {self.tick}; everything so far is flushed to "
+                    f"interrupted at tick {self.tick}; everything so far is flushed to "
                     f"{self.out}; continue with: gridbot run --resume {self.out}",
                     file=sys.stderr,
                 )
             return {"status": status, "tick": self.tick}
-        self.agent.snapshot_weights(self.recorder, self.tick)
-        self.recorder.flush()
+        recording.snapshot_weights(agent.brain, self.tick)
+        recording.rec.flush()
         report = write_report(self, status)
         self.checkpoint()
-        self.recorder.close()
-        if self.progress:
-            print()
+        recording.rec.close()
         return report
 
-    def _print_progress(self, stage: Stage) -> None:
-        robot_s = self.tick * self.dt
-        rtf = robot_s / max(self.wall_seconds, 1e-9)
-        pc0, pc1 = self.agent.pc_counts()
-        c = sum(self.counters.collisions.values())
-        line = (
-            f"[{stage.name:>11}] robot {robot_s / 60:6.1f}/"
-            f"{self.total_ticks * self.dt / 60:.1f} min"
-            f"  RTF {rtf:5.0f}x  PC0 {pc0:3d}  PC1 {pc1:3d}  collisions {c}"
+
+class _Progress:
+    """A tqdm bar of robot minutes, with the real-time factor, PC counts and collisions."""
+
+    def __init__(self, run: Run) -> None:
+        from tqdm.auto import tqdm
+
+        self.run = run
+        minutes = run.total_ticks * run.dt / 60
+        self.bar = tqdm(
+            total=round(minutes, 2),
+            initial=round(run.tick * run.dt / 60, 2),
+            unit="robot-min",
+            bar_format="{desc} {percentage:3.0f}%|{bar:20}| {n:.1f}/{total:.1f} robot-min "
+            "[{elapsed}<{remaining}{postfix}]",
+            dynamic_ncols=True,
+            mininterval=0,  # updated every protocol.progress_every_s of robot time
         )
-        end = "\r" if sys.stdout.isatty() else "\n"
-        print(line, end=end, flush=True)
+
+    def update(self, stage: Stage) -> None:
+        run = self.run
+        robot_s = run.tick * run.dt
+        types = run.agent.brain.pc_types
+        self.bar.set_description(f"[{stage.name}]", refresh=False)
+        self.bar.set_postfix_str(
+            f"RTF {robot_s / max(run.wall_seconds, 1e-9):.0f}x, PC0 {int((types == 0).sum())}, "
+            f"PC1 {int((types == 1).sum())}, collisions {sum(run.counters.collisions.values())}",
+            refresh=False,
+        )
+        self.bar.update(round(robot_s / 60, 2) - self.bar.n)
+
+    def close(self) -> None:
+        self.bar.close()

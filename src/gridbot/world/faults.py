@@ -120,8 +120,8 @@ def _probability(where: str, p: float) -> float:
 class VisionOff(WorldWrapper):
     """No vision: every range NaN, every colour -1, ``obs.vision = False``."""
 
-    def __init__(self, world: Any, *, enabled: bool = True) -> None:
-        super().__init__(world, enabled=enabled)
+    def __init__(self, world: Any, *, seed: int = 0, enabled: bool = True) -> None:
+        super().__init__(world, seed=seed, enabled=enabled)
 
     def observation(self, obs: Observation) -> Observation:
         return _lose(obs, vision=False)
@@ -130,8 +130,8 @@ class VisionOff(WorldWrapper):
 class SectorLoss(WorldWrapper):
     """Dead angular sectors ``[(a0, a1), ...]`` (rad, relative to heading, inclusive)."""
 
-    def __init__(self, world: Any, sectors, *, enabled: bool = True) -> None:
-        super().__init__(world, enabled=enabled)
+    def __init__(self, world: Any, sectors, *, seed: int = 0, enabled: bool = True) -> None:
+        super().__init__(world, seed=seed, enabled=enabled)
         angles = np.asarray(world.ray_angles)
         mask = np.zeros(len(angles), dtype=bool)
         for i, sector in enumerate(sectors):

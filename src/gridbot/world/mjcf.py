@@ -20,6 +20,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from gridbot.constants import TICK_S
 from gridbot.world.model import Maze
 
 #: Geom groups (the ray scan sees groups 0 and 1; the camera hides group 2).
@@ -33,8 +34,8 @@ PATCH_THICKNESS = 0.002
 class PhysicsOptions:
     """Physics and sensor-mount settings (the defaults meet the benchmark targets)."""
 
-    timestep: float = 0.01  # s of physics per mj_step
-    substeps: int = 1  # mj_step calls per 10 ms tick: timestep * substeps must be 0.01
+    timestep: float = TICK_S  # s of physics per mj_step
+    substeps: int = 1  # mj_step calls per tick: timestep * substeps must be TICK_S
     servo_time_constant: float = 0.03  # s, velocity servo response (kv = mass / tau)
     #: s, the lateral (body-frame y) servo that holds the sideways velocity at zero: the
     #: robot is non-holonomic like a differential drive; with the old world-frame x/y
@@ -50,9 +51,9 @@ class PhysicsOptions:
     def __post_init__(self) -> None:
         from gridbot.errors import ValidationError
 
-        if abs(self.timestep * self.substeps - 0.01) > 1e-12:
+        if abs(self.timestep * self.substeps - TICK_S) > 1e-12:
             raise ValidationError(
-                "PhysicsOptions: timestep * substeps must be 0.01 s (one tick) "
+                f"PhysicsOptions: timestep * substeps must be {TICK_S} s (one tick) "
                 f"(got {self.timestep} * {self.substeps})"
             )
 

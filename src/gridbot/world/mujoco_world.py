@@ -18,14 +18,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from gridbot.constants import TICK_S
 from gridbot.errors import SimulationError, WorldError
 from gridbot.seeding import derive
 from gridbot.world.mjcf import GOAL_GROUP, WALL_GROUP, PhysicsOptions, build_mjcf
 from gridbot.world.model import Maze, Pose
 from gridbot.world.observation import Observation, ScanConfig
 from gridbot.world.odometry import NoNoise, OdometryNoise
-
-TICK = 0.01  # s
 
 
 class MazeWorld:
@@ -92,7 +91,9 @@ class MazeWorld:
         self.place(pose or self.maze.start)
         self._in_contact = self._contact()
         scan, colour = self._scan()
-        return Observation(scan, colour, np.zeros(2), 0)
+        #: the observation of the last reset or step, before any fault wrapper
+        self.last_observation = obs = Observation(scan, colour, np.zeros(2), 0)
+        return obs
 
     def place(self, pose: Pose | tuple[float, float, float]) -> None:
         """Put the robot at rest at ``pose`` (for resets, tests and tools; not a sensor)."""
@@ -132,7 +133,10 @@ class MazeWorld:
         qvel = d.qvel
         v_meas = qvel[0] * math.cos(heading) + qvel[1] * math.sin(heading)
         odo = self.odometry_noise(float(v_meas), float(qvel[2]), self.rng)
-        return Observation(scan, colour, np.array(odo), self.tick, new, clipped)
+        self.last_observation = obs = Observation(
+            scan, colour, np.array(odo), self.tick, new, clipped
+        )
+        return obs
 
     def _contact(self) -> bool:
         """Robot touching a wall now (all contacts involve the robot); tracks penetration."""
@@ -199,7 +203,7 @@ class MazeWorld:
 
     @property
     def time(self) -> float:
-        return self.tick * TICK
+        return self.tick * TICK_S
 
     # -- checkpoints ----------------------------------------------------------------
     def get_state(self) -> dict:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gridbot.constants import MAX_FOV_DEG
 from gridbot.errors import ValidationError
 
 
@@ -37,8 +38,11 @@ class ScanConfig:
             raise ValidationError(
                 f"ScanConfig.n_rays: must be an integer >= 1 (got {self.n_rays!r})"
             )
-        if not 0 < self.fov_deg < 180:
-            raise ValidationError(f"ScanConfig.fov_deg: must be in (0, 180) (got {self.fov_deg!r})")
+        if not 0 < self.fov_deg < MAX_FOV_DEG:
+            raise ValidationError(
+                f"ScanConfig.fov_deg: must be in (0, {MAX_FOV_DEG:g}) degrees "
+                f"(got {self.fov_deg!r})"
+            )
         if not 0 <= self.range_min < self.range_max < math.inf:
             raise ValidationError(
                 "ScanConfig: need 0 <= range_min < range_max < inf "

@@ -1,0 +1,86 @@
+"""Ground-truth scoring while a run goes: what accumulates tick by tick for the report.
+
+:class:`Scorer` counts contact onsets per stage and, in stages without vision, compares
+the recalled border cells with what vision would have reported (the world's unfaulted
+scan at the true heading) and samples the map in use along the blind walk. Nothing here
+is shown to the network or the decision module; its state is checkpointed with the run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+
+@dataclass
+class Counters:
+    """Everything the report needs that accumulates tick by tick (checkpointed)."""
+
+    collisions: dict[str, int] = field(default_factory=dict)
+    collision_ticks: list[int] = field(default_factory=list)
+    blind_tp: int = 0
+    blind_fp: int = 0
+    blind_fn: int = 0
+    #: (tick, true x, true y, firing BC indices) every ``Scorer.blind_sample_every`` blind
+    #: ticks: the recalled map the robot used, scored against the walls where it was
+    blind_samples: list = field(default_factory=list)
+
+
+class Scorer:
+    """Per-tick ground-truth scoring of one run (see the module docstring)."""
+
+    def __init__(self, stage_names: list[str], ray_angles_deg: np.ndarray, border_near_m: float,
+                 blind_sample_every: int = 50) -> None:  # fmt: skip
+        self.counters = Counters(collisions={name: 0 for name in stage_names})
+        self.ray_deg = np.asarray(ray_angles_deg, dtype=float)
+        self.border_near_m = float(border_near_m)
+        self.blind_sample_every = int(blind_sample_every)
+
+    def tick(self, tick: int, stage: Any, agent: Any, obs: Any, act: Any) -> None:
+        c = self.counters
+        if obs.new_collisions:
+            c.collisions[stage.name] += 1
+            c.collision_ticks.append(tick)
+        if not stage.vision:
+            true = agent.true_pose()
+            raw = agent.unfaulted_observation()
+            tp, fp, fn = _blind_agreement(math.degrees(true[2]), self.ray_deg, raw.scan,
+                                          self.border_near_m, act.bc)  # fmt: skip
+            c.blind_tp += tp
+            c.blind_fp += fp
+            c.blind_fn += fn
+            if tick % self.blind_sample_every == 0:  # the recalled map where the robot is
+                bc = tuple(np.flatnonzero(act.bc).tolist())
+                c.blind_samples.append((tick, float(true[0]), float(true[1]), bc))
+
+
+@njit(cache=True, nogil=True)
+def _blind_agreement(heading_deg, ray_deg, scan, near_m, bc):  # pragma: no cover
+    """``(tp, fp, fn)`` of the BC spikes ``bc`` against the walls the scan sees nearer
+    than ``near_m``, over the BC directions the rays cover (10° bins of true heading +
+    ray angle)."""
+    n = bc.size
+    width = 360.0 / n
+    seen = np.zeros(n, np.bool_)
+    truth = np.zeros(n, np.bool_)
+    for i in range(ray_deg.size):
+        b = int(((heading_deg + ray_deg[i]) % 360.0) // width) % n
+        seen[b] = True
+        if scan[i] < near_m:
+            truth[b] = True
+    tp = fp = fn = 0
+    for b in range(n):
+        if not seen[b]:
+            continue
+        if bc[b]:
+            if truth[b]:
+                tp += 1
+            else:
+                fp += 1
+        elif truth[b]:
+            fn += 1
+    return tp, fp, fn
