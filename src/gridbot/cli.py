@@ -18,6 +18,8 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("bench", "engine"): ("gridbot.engine.bench", "time the spiking engine per tick"),
     ("bench", "world"): ("gridbot.world.bench", "time the MuJoCo world per tick and soak it"),
     ("bench", "connectome"): ("gridbot.connectome.bench", "time the full connectome per tick"),
+    ("bench", "run"): ("gridbot.experiment.bench", "time the closed loop of one robot, per part"),
+    ("bench", "batch"): ("gridbot.experiment.bench", "time many robots stepped as one batch"),
     ("census", None): ("gridbot.connectome.census", "neurons and synapses per layer"),
     ("world", "show"): ("gridbot.world.cli", "draw a world from above (and a camera view)"),
     ("demo", None): ("gridbot.plots.demo", "a short engine demo that writes a spike raster"),

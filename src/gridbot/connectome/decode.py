@@ -11,6 +11,7 @@ Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1)
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -25,8 +26,16 @@ if TYPE_CHECKING:
 
 
 def _circ_centre(idx: np.ndarray, n: int) -> float:
-    ang = 2 * np.pi * np.asarray(idx, float) / n
-    return float(np.angle(np.exp(1j * ang).mean()) * n / (2 * np.pi)) % n
+    """Circular mean of cell indices on a ring of ``n``, with the C library's ``cos``,
+    ``sin`` and ``atan2`` (numpy's SIMD ufuncs can differ in the last bit between CPUs;
+    the compiled loop computes exactly this, connectome/compiled.py)."""
+    re = im = 0.0
+    for i in idx:
+        a = 2 * math.pi * float(i) / n
+        re += math.cos(a)
+        im += math.sin(a)
+    scl = 1.0 / len(idx)
+    return (math.atan2(im * scl, re * scl) * n / (2 * math.pi)) % n
 
 
 def heading_deg(conn: Connectome, sim: Simulator) -> float:
@@ -121,11 +130,12 @@ def position(conn: Connectome, sim: Simulator, centre=(0.0, 0.0)) -> np.ndarray:
     if np.isnan(ph).any():
         return np.full(2, np.nan)
     xy = combine_phases(conn, ph, centre)
-    h = np.deg2rad(heading_deg(conn, sim))
-    if np.isfinite(h):
+    h = heading_deg(conn, sim) * (math.pi / 180.0)
+    if math.isfinite(h):
         delta = conn.config.odometry.distance_per_spike
         fwd = sim.voltage("speed")[FWD] + (delta if sim.spikes("speed")[BACK] else 0.0)
-        xy += (fwd - 0.5 * delta) * np.array([np.cos(h), np.sin(h)])
+        xy[0] += (fwd - 0.5 * delta) * math.cos(h)
+        xy[1] += (fwd - 0.5 * delta) * math.sin(h)
     return xy
 
 

@@ -45,7 +45,7 @@ class Agent:
             maze,
             seed=derive_int(seed, "world"),
             odometry=protocol.odometry.model(),
-            scan=scan_for(cfg.sensory.fov_deg),
+            scan=scan_for(cfg.sensory.fov_deg, protocol.camera_hz),
         )
         self.world, self._faults = build_fault_stack(
             self.base, protocol, derive_int(seed, "faults")
@@ -134,11 +134,12 @@ def build_fault_stack(base: Any, protocol: Protocol, seed: int) -> tuple[Any, di
     return world, faults
 
 
-def scan_for(fov_deg: float) -> ScanConfig:
+def scan_for(fov_deg: float, rate_hz: float = 100.0) -> ScanConfig:
     """The camera scan for the connectome's field of view (one source of truth): the
     default 64 rays up to 64°, one ray per degree beyond, so every 1° SBC offset of a
-    wider view still gets a ray."""
+    wider view still gets a ray; ``rate_hz`` frames per second."""
     from gridbot.world import ScanConfig
 
     n = ScanConfig().n_rays
-    return ScanConfig(fov_deg=float(fov_deg), n_rays=max(n, int(math.ceil(fov_deg)) + 1))
+    return ScanConfig(fov_deg=float(fov_deg), n_rays=max(n, int(math.ceil(fov_deg)) + 1),
+                      rate_hz=float(rate_hz))  # fmt: skip

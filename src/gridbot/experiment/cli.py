@@ -3,7 +3,8 @@
 Every run gets a folder that is never overwritten: without ``--out`` a new one under
 ``runs/`` (``runs/latest`` links to the newest); ``--out DIR`` must be empty or new, and
 a DIR that holds anything is refused unless ``--force`` (see
-:mod:`gridbot.experiment.folders`).
+:mod:`gridbot.experiment.folders`). ``--seeds 1-10`` runs the seeds as one batch
+(:func:`gridbot.experiment.run.execute_runs`), one complete run folder per seed.
 """
 
 from __future__ import annotations
@@ -17,6 +18,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", help="YAML with 'protocol:' and/or 'connectome:' sections")
     parser.add_argument("--seed", type=int, default=1, help="run seed (default: %(default)s)")
     parser.add_argument(
+        "--seeds",
+        metavar="LIST",
+        help="run several seeds as one batch, e.g. 1-10 or 1,3,5-7: one complete run "
+        "folder per seed, DIR/seed-N",
+    )
+    parser.add_argument(
         "--out",
         help="run folder, new or empty (default: a new folder under runs/, linked as runs/latest)",
     )
@@ -24,7 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--force", action="store_true", help="with --out: replace the run already in that folder"
     )
     parser.add_argument("--quick", action="store_true", help="~10 robot-minutes preset for demos")
-    parser.add_argument("--resume", metavar="DIR", help="continue the stopped run in DIR")
+    parser.add_argument(
+        "--resume", metavar="DIR", help="continue the stopped run (or batch of seeds) in DIR"
+    )
     parser.add_argument(
         "--odometry-noise",
         type=float,
@@ -79,44 +88,95 @@ def protocol_and_config(args: argparse.Namespace):
     return protocol, connectome_config
 
 
+def parse_seeds(text: str) -> list[int]:
+    """``"1-10"``, ``"1,3,5-7"`` -> a sorted list of distinct seeds (errors name the flag)."""
+    from gridbot.errors import ValidationError
+
+    seeds: set[int] = set()
+    for part in str(text).split(","):
+        a, _, b = part.strip().partition("-")
+        try:
+            lo, hi = int(a), int(b) if b else int(a)
+        except ValueError:
+            raise ValidationError(
+                f"--seeds: {part.strip()!r} is not a seed or a range; write e.g. 1-10 or 1,3,5-7"
+            ) from None
+        if lo < 0 or hi < lo:
+            raise ValidationError(
+                f"--seeds: {part.strip()!r} must be N or LO-HI with 0 <= LO <= HI"
+            )
+        seeds.update(range(lo, hi + 1))
+    return sorted(seeds)
+
+
 def main(args: argparse.Namespace) -> int:
     from gridbot.errors import ValidationError
     from gridbot.experiment import folders
     from gridbot.experiment.report import done_line
-    from gridbot.experiment.run import Run
+    from gridbot.experiment.run import Run, execute_runs
     from gridbot.world import Maze
 
+    progress = not args.no_progress
     if args.resume:
-        if args.out or args.force:
+        if args.out or args.force or args.seeds:
             raise ValidationError(
-                "--resume DIR continues the run in DIR; leave out --out and --force"
+                "--resume DIR continues the run in DIR; leave out --out, --force and --seeds"
             )
-        run = Run.resume(args.resume, progress=not args.no_progress)
-        print(f"gridbot run: resuming {args.resume} at robot minute {run.tick * run.dt / 60:.1f}")
-        rep = run.execute()
-        if rep.get("status") != "complete":
-            return 130
-        print(done_line(rep, run.out))
-        return 0
+        runs = _resumable(Path(args.resume), progress)
+        print(f"gridbot run: resuming {args.resume} at robot minute "
+              f"{runs[0].tick * runs[0].dt / 60:.1f}"
+              + (f" ({len(runs)} seeds)" if len(runs) > 1 else ""))  # fmt: skip
+        reps = execute_runs(runs, progress)
+        return _done(runs, reps, done_line)
     if args.force and not args.out:
         raise ValidationError("--force replaces the run in --out DIR; give --out DIR with it")
     protocol, connectome_config = protocol_and_config(args)
     maze = Maze.from_yaml(args.world) if args.world else Maze.default()
+    seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
     if args.out:  # checked before anything is built or written
         folders.claim(args.out, force=args.force)
-    run = Run(args.out or folders.DEFAULT_ROOT, maze, protocol, args.seed, connectome_config,
-              progress=not args.no_progress)  # fmt: skip
+    root = Path(args.out or folders.DEFAULT_ROOT)
+    batch = args.seeds is not None
+    runs = [Run(root / f"seed-{n}" if batch else root, maze, protocol, n, connectome_config,
+                progress=progress) for n in seeds]  # fmt: skip
     if not args.out:  # made only now: a run that cannot be built leaves no empty folder
-        run.out = folders.new_run_folder(args.seed)
-    out = run.out
-    latest = folders.point_latest(out) if not args.out else None
-    where = f"{out}" + (f" ({latest} links to it)" if latest else "")
+        top = folders.new_run_folder(args.seeds.replace(",", "_") if batch else args.seed,
+                                     prefix="seeds" if batch else "seed")  # fmt: skip
+        for r in runs:
+            r.out = top / f"seed-{r.seed}" if batch else top
+        root = top
+    latest = folders.point_latest(root) if not args.out else None
+    where = f"{root}" + (f" ({latest} links to it)" if latest else "")
+    what = f"seeds {args.seeds} ({len(runs)} robots as one batch)" if batch else f"seed {args.seed}"
     print(
-        f"gridbot run: {protocol.total_seconds / 60:.1f} robot-minutes, seed {args.seed}, "
-        f"writing to {where}"
+        f"gridbot run: {protocol.total_seconds / 60:.1f} robot-minutes, {what}, writing to {where}"
     )
-    rep = run.execute()
-    if rep.get("status") != "complete":
+    reps = execute_runs(runs, progress)
+    return _done(runs, reps, done_line)
+
+
+def _resumable(folder: Path, progress: bool) -> list:
+    """The stopped run in ``folder``, or the stopped runs of a batch folder (seed-N)."""
+    from gridbot.errors import ValidationError
+    from gridbot.experiment.run import Run
+
+    if (folder / "config.yaml").exists() or not folder.is_dir():
+        return [Run.resume(folder, progress=progress)]
+    seeds = sorted(p for p in folder.glob("seed-*") if (p / "config.yaml").exists())
+    todo = [p for p in seeds if not (p / "report.json").exists()]
+    if not seeds:
+        raise ValidationError(
+            f"--resume {folder}: no run folder (config.yaml) or seed-N runs in it"
+        )
+    if not todo:
+        raise ValidationError(f"--resume {folder}: every run of the batch has finished")
+    return [Run.resume(p, progress=progress) for p in todo]
+
+
+def _done(runs: list, reports: list[dict], done_line) -> int:
+    if any(r.get("status") != "complete" for r in reports):
         return 130
-    print(done_line(rep, out))
+    for run, rep in zip(runs, reports, strict=True):
+        prefix = f"seed {run.seed}: " if len(runs) > 1 else ""
+        print(prefix + done_line(rep, run.out))
     return 0

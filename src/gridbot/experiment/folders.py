@@ -1,11 +1,13 @@
 """Run folders: never overwritten unless asked, a new one per run, ``runs/latest``.
 
-- :func:`new_run_folder` makes ``ROOT/<YYYYmmdd-HHMMSS>-seed<N>`` (``-2``, ``-3``, ... if
-  taken), created atomically, so two runs never share a folder.
+- :func:`new_run_folder` makes ``ROOT/<YYYYmmdd-HHMMSS>-seed<N>`` (a batch:
+  ``-seeds<LIST>``; ``-2``, ``-3``, ... if taken), created atomically, so two runs never
+  share a folder.
 - :func:`claim` checks a folder the user named: an empty or missing folder is used (the
   run creates it), a folder holding anything is refused (naming ``--resume`` and
   ``--force``) and left byte for byte as it was; with ``force`` only the files a run
-  writes are removed first (anything else in the folder stays).
+  writes are removed first, in the folder and in its ``seed-N`` run folders (anything else
+  stays).
 - :func:`point_latest` makes ``ROOT/latest`` a relative symbolic link to the newest run
   folder; a ``latest`` that is not a link (e.g. a folder an earlier version wrote) is
   left alone.
@@ -34,11 +36,11 @@ RUN_FILES = (
 DEFAULT_ROOT = Path("runs")
 
 
-def new_run_folder(seed: int, root: str | Path = DEFAULT_ROOT) -> Path:
-    """A new, empty folder for a run under ``root`` (created here)."""
+def new_run_folder(seed: int | str, root: str | Path = DEFAULT_ROOT, prefix: str = "seed") -> Path:
+    """A new, empty folder for a run (or a batch: ``prefix="seeds"``) under ``root``."""
     root = Path(root)
     root.mkdir(parents=True, exist_ok=True)
-    stem = f"{time.strftime('%Y%m%d-%H%M%S')}-seed{int(seed)}"
+    stem = f"{time.strftime('%Y%m%d-%H%M%S')}-{prefix}{seed}"
     for k in range(1, 10_000):
         path = root / (stem if k == 1 else f"{stem}-{k}")
         try:
@@ -73,12 +75,14 @@ def claim(out: str | Path, force: bool = False, flag: str = "--out") -> Path:
                 f"Continue a stopped run with `gridbot run --resume {out}`, replace it with "
                 f"--force, or leave out {flag} to get a new folder under runs/"
             )
-        for name in RUN_FILES:
-            path = out / name
-            if path.is_dir() and not path.is_symlink():
-                shutil.rmtree(path)
-            elif path.exists() or path.is_symlink():
-                path.unlink()
+        batch = [p for p in out.glob("seed-*") if p.is_dir() and (p / "config.yaml").exists()]
+        for folder in (out, *batch):  # a run, or the runs of a batch (seed-N)
+            for name in RUN_FILES:
+                path = folder / name
+                if path.is_dir() and not path.is_symlink():
+                    shutil.rmtree(path)
+                elif path.exists() or path.is_symlink():
+                    path.unlink()
     return out
 
 

@@ -115,6 +115,13 @@ class Protocol:
     weight_snapshot_every_s: float = 300.0
     progress_every_s: float = 30.0
     backend: Literal["numba", "numpy"] = "numba"
+    #: frames per second of the camera (the depth scan): 100 = a scan every tick; the
+    #: paper's RGB-D camera runs at 30 (between frames the last one is held)
+    camera_hz: float = 100.0
+    #: ``compiled``: many ticks per call of one compiled function (experiment/loop.py);
+    #: ``python``: the readable reference loop, one Python call per part per tick. Both
+    #: give the same run (tested); ``backend: numpy`` needs ``loop: python``.
+    loop: Literal["compiled", "python"] = "compiled"
 
     def __post_init__(self) -> None:
         if not self.stages:
@@ -127,6 +134,22 @@ class Protocol:
                 raise ValidationError(f"Protocol.{name}: must be > 0 (got {getattr(self, name)})")
         if self.backend not in ("numba", "numpy"):
             raise ValidationError(f"Protocol.backend: 'numba' or 'numpy' (got {self.backend!r})")
+        if (
+            isinstance(self.camera_hz, bool)
+            or not isinstance(self.camera_hz, int | float)
+            or not (0 < self.camera_hz <= 100)
+        ):
+            raise ValidationError(
+                f"Protocol.camera_hz: frames per second in (0, 100], at most one per 10 ms "
+                f"tick (got {self.camera_hz!r})"
+            )
+        if self.loop not in ("compiled", "python"):
+            raise ValidationError(f"Protocol.loop: 'compiled' or 'python' (got {self.loop!r})")
+        if self.loop == "compiled" and self.backend != "numba":
+            raise ValidationError(
+                f"Protocol.loop: the compiled loop steps the numba backend (backend is "
+                f"{self.backend!r}); set loop: python to run backend: numpy"
+            )
 
     @property
     def total_seconds(self) -> float:

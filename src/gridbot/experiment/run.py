@@ -19,6 +19,7 @@ import numpy as np
 import yaml
 
 from gridbot.constants import TICK_S
+from gridbot.errors import ValidationError
 from gridbot.experiment import checkpoint
 from gridbot.experiment.agent import Agent
 from gridbot.experiment.decision import Strategy, make_strategy
@@ -53,6 +54,8 @@ class Run:
         self.connectome_config = connectome_config
         self.progress = progress
         self.stop_after_ticks = stop_after_ticks  # for tests: simulate a kill mid-way
+        #: time the parts of each compiled tick (``gridbot bench run``)
+        self.timing = False
         self.dt = TICK_S
         self.stage_ticks = [int(round(s.seconds / self.dt)) for s in protocol.stages]
         self.total_ticks = sum(self.stage_ticks)
@@ -152,54 +155,42 @@ class Run:
                 return k, self.protocol.stages[k]
         return len(self.stage_ticks) - 1, self.protocol.stages[-1]
 
+    def _compiled(self):
+        from gridbot.experiment.loop import CompiledRobot
+
+        return CompiledRobot(self, timing=self.timing)
+
+    def _step_compiled(self, robots: list, stop: int, threads: int | None = None) -> None:
+        from gridbot.experiment.loop import step_robots
+
+        step_robots(robots, stop, self.recording.decode_every, self.scorer.blind_sample_every,
+                    self.scorer.border_near_m, threads)  # fmt: skip
+
     def execute(self) -> dict:
         """Run (or continue) to the end; returns the report dict. Ctrl-C stops cleanly."""
-        from gridbot.experiment.report import write_report
+        return execute_runs([self], progress=self.progress)[0]
 
+    # ---- pieces of execute_runs -----------------------------------------------------------
+    def _begin(self) -> None:
         if self.recording is None:
             self._write_inputs()
             self.recording = self._new_recording()
             self.agent.start()
-        agent, recording, scorer = self.agent, self.recording, self.scorer
-        dt = self.dt
-        every_ck = max(1, int(round(self.protocol.checkpoint_every_s / dt)))
-        every_w = max(1, int(round(self.protocol.weight_snapshot_every_s / dt)))
-        every_p = max(1, int(round(self.protocol.progress_every_s / dt)))
-        bar = _Progress(self) if self.progress else None
-        status = "complete"
-        t_wall = time.perf_counter()
-        wall_before = self.wall_seconds
-        try:
-            while self.tick < self.total_ticks:
-                k, stage = self.stage_at(self.tick)
-                end = min(sum(self.stage_ticks[: k + 1]), self.total_ticks)
-                agent.enter_stage(stage)
-                strategy = self.strategies[k]
-                while self.tick < end:
-                    tick = self.tick
-                    obs = agent.tick(tick, strategy)
-                    recording.tick(tick, agent, obs, k)
-                    scorer.tick(tick, stage, agent, obs, agent.activity)
-                    self.tick = tick = tick + 1
-                    if tick % every_w == 0:
-                        recording.snapshot_weights(agent.brain, tick)
-                    if bar is not None and tick % every_p == 0:
-                        self.wall_seconds = wall_before + time.perf_counter() - t_wall
-                        bar.update(stage)
-                    if tick % every_ck == 0:
-                        self.wall_seconds = wall_before + time.perf_counter() - t_wall
-                        self.checkpoint()
-                    if self.stop_after_ticks is not None and tick >= self.stop_after_ticks:
-                        raise KeyboardInterrupt
-        except KeyboardInterrupt:
-            status = "interrupted"
-        finally:
-            self.wall_seconds = wall_before + time.perf_counter() - t_wall
-            if bar is not None:
-                bar.update(self.stage_at(max(self.tick - 1, 0))[1])
-                bar.close()
+
+    def _python_tick(self, k: int, stage: Stage) -> None:
+        """One tick of the reference loop."""
+        tick = self.tick
+        obs = self.agent.tick(tick, self.strategies[k])
+        self.recording.tick(tick, self.agent, obs, k)
+        self.scorer.tick(tick, stage, self.agent, obs, self.agent.activity)
+        self.tick = tick + 1
+
+    def _finish(self, status: str, report: bool = True) -> dict:
+        from gridbot.experiment.report import write_report
+
+        rec = self.recording
         if status == "interrupted":
-            recording.rec.flush()
+            rec.rec.flush()
             if self.progress:
                 print(
                     f"interrupted at tick {self.tick}; everything so far is flushed to "
@@ -207,40 +198,126 @@ class Run:
                     file=sys.stderr,
                 )
             return {"status": status, "tick": self.tick}
-        recording.snapshot_weights(agent.brain, self.tick)
-        recording.rec.flush()
-        report = write_report(self, status)
+        rec.snapshot_weights(self.agent.brain, self.tick)
+        rec.rec.flush()
+        if not report:  # benchmarks: the recording is complete, no report or checkpoint
+            rec.rec.close()
+            return {"status": status, "tick": self.tick}
+        rep = write_report(self, status)
         self.checkpoint()
-        recording.rec.close()
-        return report
+        rec.rec.close()
+        return rep
+
+
+def execute_runs(
+    runs: list[Run], progress: bool = True, report: bool = True, threads: int | None = None
+) -> list[dict]:
+    """Run (or continue) ``runs`` to their end together, stage by stage; returns their
+    reports. With ``loop: compiled`` the robots are stepped as one batch
+    (:func:`gridbot.experiment.loop.step_robots`), each exactly as it would run alone; in a
+    batch every report's ``wall_seconds`` is the batch's. The runs must share the
+    protocol's timing (stages, checkpoint and snapshot intervals) and be at the same tick.
+    Ctrl-C stops every run cleanly (each can be resumed). ``report=False`` (benchmarks)
+    leaves the recordings without reports; ``threads`` caps the compiled batch's threads."""
+    r0 = runs[0]
+    for r in runs:
+        r._begin()
+    timing = [(r.stage_ticks, r.protocol.checkpoint_every_s, r.protocol.weight_snapshot_every_s,
+               r.protocol.loop, r.tick) for r in runs]  # fmt: skip
+    if any(t != timing[0] for t in timing):
+        raise ValidationError(
+            "execute_runs: the runs of a batch must share stage lengths, checkpoint and "
+            "snapshot intervals and the loop, and be at the same tick"
+        )
+    dt, proto = r0.dt, r0.protocol
+    every_ck = max(1, int(round(proto.checkpoint_every_s / dt)))
+    every_w = max(1, int(round(proto.weight_snapshot_every_s / dt)))
+    every_p = max(1, int(round(proto.progress_every_s / dt)))
+    bar = _Progress(runs) if progress else None
+    status = "complete"
+    t_wall = time.perf_counter()
+    wall_before = [r.wall_seconds for r in runs]
+
+    def clock() -> None:
+        for r, w in zip(runs, wall_before, strict=True):
+            r.wall_seconds = w + time.perf_counter() - t_wall
+
+    compiled = [r._compiled() for r in runs] if proto.loop == "compiled" else None
+    stop_after = r0.stop_after_ticks
+    try:
+        while r0.tick < r0.total_ticks:
+            k, stage = r0.stage_at(r0.tick)
+            end = min(sum(r0.stage_ticks[: k + 1]), r0.total_ticks)
+            for i, r in enumerate(runs):
+                if compiled is not None:
+                    compiled[i].enter(k)
+                else:
+                    r.agent.enter_stage(stage)
+            while r0.tick < end:
+                tick = r0.tick
+                if compiled is not None:  # up to the next tick where something is due
+                    stop = min(end, *(tick - tick % e + e for e in (every_w, every_p, every_ck)))
+                    if stop_after is not None:
+                        stop = min(stop, max(stop_after, tick + 1))
+                    r0._step_compiled(compiled, stop, threads)
+                else:
+                    for r in runs:
+                        r._python_tick(k, stage)
+                tick = r0.tick
+                if tick % every_w == 0:
+                    for r in runs:
+                        r.recording.snapshot_weights(r.agent.brain, tick)
+                if bar is not None and tick % every_p == 0:
+                    clock()
+                    bar.update(stage)
+                if tick % every_ck == 0:
+                    clock()
+                    for r in runs:
+                        r.checkpoint()
+                if stop_after is not None and tick >= stop_after:
+                    raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        status = "interrupted"
+    finally:
+        clock()
+        if bar is not None:
+            bar.update(r0.stage_at(max(r0.tick - 1, 0))[1])
+            bar.close()
+    return [r._finish(status, report) for r in runs]
 
 
 class _Progress:
-    """A tqdm bar of robot minutes, with the real-time factor, PC counts and collisions."""
+    """A tqdm bar of robot minutes, with the real-time factor, PC counts and collisions
+    (summed over the runs of a batch)."""
 
-    def __init__(self, run: Run) -> None:
+    def __init__(self, runs: list[Run]) -> None:
         from tqdm.auto import tqdm
 
-        self.run = run
+        self.runs = runs
+        run = runs[0]
         minutes = run.total_ticks * run.dt / 60
+        label = "robot-min" + (f" x {len(runs)} robots" if len(runs) > 1 else "")
         self.bar = tqdm(
             total=round(minutes, 2),
             initial=round(run.tick * run.dt / 60, 2),
             unit="robot-min",
-            bar_format="{desc} {percentage:3.0f}%|{bar:20}| {n:.1f}/{total:.1f} robot-min "
-            "[{elapsed}<{remaining}{postfix}]",
+            bar_format="{desc} {percentage:3.0f}%|{bar:20}| {n:.1f}/{total:.1f} "
+            + label
+            + " [{elapsed}<{remaining}{postfix}]",
             dynamic_ncols=True,
             mininterval=0,  # updated every protocol.progress_every_s of robot time
         )
 
     def update(self, stage: Stage) -> None:
-        run = self.run
+        runs, run = self.runs, self.runs[0]
         robot_s = run.tick * run.dt
-        types = run.agent.brain.pc_types
+        types = [r.agent.brain.pc_types for r in runs]
+        rtf = robot_s * len(runs) / max(run.wall_seconds, 1e-9)
         self.bar.set_description(f"[{stage.name}]", refresh=False)
         self.bar.set_postfix_str(
-            f"RTF {robot_s / max(run.wall_seconds, 1e-9):.0f}x, PC0 {int((types == 0).sum())}, "
-            f"PC1 {int((types == 1).sum())}, collisions {sum(run.counters.collisions.values())}",
+            f"RTF {rtf:.0f}x, PC0 {sum(int((t == 0).sum()) for t in types)}, "
+            f"PC1 {sum(int((t == 1).sum()) for t in types)}, "
+            f"collisions {sum(sum(r.counters.collisions.values()) for r in runs)}",
             refresh=False,
         )
         self.bar.update(round(robot_s / 60, 2) - self.bar.n)

@@ -23,7 +23,7 @@ from gridbot.errors import SimulationError, WorldError
 from gridbot.seeding import derive
 from gridbot.world.mjcf import GOAL_GROUP, WALL_GROUP, PhysicsOptions, build_mjcf
 from gridbot.world.model import Maze, Pose
-from gridbot.world.observation import Observation, ScanConfig
+from gridbot.world.observation import Observation, ScanConfig, frame_due
 from gridbot.world.odometry import NoNoise, OdometryNoise
 
 
@@ -90,7 +90,7 @@ class MazeWorld:
         self._in_contact = False
         self.place(pose or self.maze.start)
         self._in_contact = self._contact()
-        scan, colour = self._scan()
+        scan, colour = self._frame = self._scan()
         #: the observation of the last reset or step, before any fault wrapper
         self.last_observation = obs = Observation(scan, colour, np.zeros(2), 0)
         return obs
@@ -128,7 +128,9 @@ class MazeWorld:
             self._collisions.append(self.tick)
             new = 1
         self._in_contact = contact
-        scan, colour = self._scan()
+        if frame_due(self.tick, self.scan_config.rate_hz):
+            self._frame = self._scan()
+        scan, colour = self._frame  # between frames the camera's last frame is held
         heading = d.qpos[2]
         qvel = d.qvel
         v_meas = qvel[0] * math.cos(heading) + qvel[1] * math.sin(heading)
@@ -151,8 +153,12 @@ class MazeWorld:
     def _scan(self) -> tuple[np.ndarray, np.ndarray]:
         q = self.data.qpos
         c, s = math.cos(q[2]), math.sin(q[2])
-        np.matmul(self._local, np.array([[c, s], [-s, c]]), out=self._vec[:, :2])
-        return self._cast(q[0], q[1], self._vec)
+        # elementwise, not a matmul: BLAS may fuse multiply-adds depending on the CPU, and
+        # the compiled world (world/compiled.py) must compute the same directions
+        loc, vec = self._local, self._vec
+        np.add(loc[:, 0] * c, loc[:, 1] * (-s), out=vec[:, 0])
+        np.add(loc[:, 0] * s, loc[:, 1] * c, out=vec[:, 1])
+        return self._cast(q[0], q[1], vec)
 
     def _cast(self, x: float, y: float, vec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cfg = self.scan_config
@@ -220,6 +226,7 @@ class MazeWorld:
             "in_contact": self._in_contact,
             "max_penetration": self.max_penetration,
             "clip_count": self.clip_count,
+            "frame": (self._frame[0].copy(), self._frame[1].copy()),
         }
 
     def set_state(self, state: dict) -> None:
@@ -245,6 +252,8 @@ class MazeWorld:
         self._in_contact = bool(state["in_contact"])
         self.max_penetration = float(state["max_penetration"])
         self.clip_count = int(state["clip_count"])
+        scan, colour = state["frame"]
+        self._frame = (np.array(scan, dtype=float), np.array(colour, dtype=np.int64))
 
     # -- pictures ---------------------------------------------------------------------
     def render_rgbd(self, width: int = 320, height: int = 240) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gridbot.constants import MAX_FOV_DEG
+from gridbot.constants import MAX_FOV_DEG, TICK_S
 from gridbot.errors import ValidationError
 
 
@@ -32,6 +32,9 @@ class ScanConfig:
     n_rays: int = 64
     range_min: float = 0.1
     range_max: float = 4.0
+    #: frames per second: a new scan when a frame is due, the last one held in between
+    #: (100: every 10 ms tick; the paper's RGB-D camera delivers 30)
+    rate_hz: float = 100.0
 
     def __post_init__(self) -> None:
         if not (isinstance(self.n_rays, int) and self.n_rays >= 1):
@@ -42,6 +45,11 @@ class ScanConfig:
             raise ValidationError(
                 f"ScanConfig.fov_deg: must be in (0, {MAX_FOV_DEG:g}) degrees "
                 f"(got {self.fov_deg!r})"
+            )
+        if not (isinstance(self.rate_hz, int | float) and 0 < self.rate_hz <= 1 / TICK_S):
+            raise ValidationError(
+                f"ScanConfig.rate_hz: must be in (0, {1 / TICK_S:g}] frames per second, at "
+                f"most one per tick (got {self.rate_hz!r})"
             )
         if not 0 <= self.range_min < self.range_max < math.inf:
             raise ValidationError(
@@ -72,3 +80,10 @@ class Observation:
     clipped: bool = False  # the command was clipped to the robot's limits
     vision: bool = True  # False when a wrapper switched vision off
     frame_dropped: bool = False  # True when a wrapper dropped this frame
+
+
+def frame_due(tick: int, rate_hz: float) -> bool:
+    """Whether tick ``tick`` (>= 1) starts a new camera frame at ``rate_hz``: frame
+    ``floor(t * rate * dt)`` changes (every tick at 100 Hz; ticks 4, 7, 10, 14, ... at 30)."""
+    f = rate_hz * TICK_S
+    return math.floor(tick * f + 1e-9) != math.floor((tick - 1) * f + 1e-9)

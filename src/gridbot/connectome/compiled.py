@@ -1,0 +1,314 @@
+"""The connectome in the loop, compiled: :func:`brain_step` is
+:meth:`Brain.step <gridbot.connectome.brain.Brain.step>` in numba, plus the
+:meth:`~gridbot.connectome.brain.Brain.activity` read-out and the heading / position
+decoders, on the arrays of one :class:`CompiledBrain`.
+
+The same operations in the same order as the Python methods (encoders, ports, the
+engine's tick kernel, the recruitment log, the motor read-out), so both give the same
+spikes, weights and commands (tested). :meth:`CompiledBrain.pull` copies the Python-side
+bookkeeping in, :meth:`~CompiledBrain.push` back out, so ``Brain.get_state`` stays the
+one checkpoint of the brain. Abbreviations: ``docs/glossary.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from gridbot.connectome.decode import _combine, _phases
+from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
+from gridbot.connectome.motor import AMC_CCW, AMC_CW
+from gridbot.engine.build import H_EXT, H_SPK
+from gridbot.engine.numba_backend import tick_kernel
+
+# int64 parameters and state of one brain (``CompiledBrain.bi``)
+(BI_EXT, BI_SPK, BI_SPEED, BI_ROT, BI_ROT_FINE, BI_N_FINE, BI_SBC, BI_N_SBC, BI_GDC,
+ BI_N_GDC, BI_SDC_RACE, BI_SDC, BI_N_SDC, BI_RELAY0, BI_RELAY1, BI_TOKEN, BI_N_PC, BI_PC,
+ BI_LMC, BI_CW, BI_CCW, BI_BC, BI_N_BC, BI_N_NEAR, BI_HDC, BI_N_HDC, BI_GC, BI_N_GC_LAYERS,
+ BI_N_SIDE, BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
+ BI_N_EVENTS, BI_EXHAUSTED, BI_N_BANDS, BI_N_OFFSETS) = range(40)  # fmt: skip
+BI_SIZE = 40
+# float64 parameters and state (``CompiledBrain.bf``)
+(BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
+ BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
+ BF_CX, BF_CY) = range(17)  # fmt: skip
+BF_SIZE = 17
+# encoder statistics (``CompiledBrain.stats``), as EncoderStats' fields
+ST_TICKS, ST_SPEED_CLIPPED, ST_SPEED_NEGATIVE, ST_OMEGA_CLIPPED = range(4)
+ST_LOST_DISTANCE, ST_LOST_TURN = 4, 5
+
+
+class CompiledBrain:
+    """The arrays the compiled functions step for one :class:`Brain` (see the module)."""
+
+    def __init__(self, brain) -> None:
+        self.brain = brain
+        conn, sim, enc = brain.conn, brain.sim, brain.encoder
+        cfg, b = conn.config, sim.built
+        sl = b.pop_slices
+        self.fb, self.ib, self.bb, self.im, self.fm = b.fbuf, b.ibuf, b.bbuf, b.imeta, b.fmeta
+        if int(b.views["v"].ctypes.data) != int(b.fbuf.ctypes.data):
+            raise ValueError("CompiledBrain: the voltages must lead the float buffer")
+        self.bi = bi = np.zeros(BI_SIZE, np.int64)
+        self.bf = bf = np.zeros(BF_SIZE)
+        bi[BI_EXT], bi[BI_SPK] = b.imeta[H_EXT], b.imeta[H_SPK]
+        bi[BI_SPEED], bi[BI_ROT] = sl["speed"].start, sl["rot"].start
+        fine = cfg.head_direction.fine_steps - 1
+        bi[BI_ROT_FINE], bi[BI_N_FINE] = (sl["rot_fine"].start if fine else 0), fine
+        bi[BI_SBC], bi[BI_N_SBC] = sl["sbc"].start, sl["sbc"].stop - sl["sbc"].start
+        bi[BI_GDC], bi[BI_N_GDC] = sl["gdc"].start, sl["gdc"].stop - sl["gdc"].start
+        bi[BI_SDC_RACE], bi[BI_SDC] = sl["sdc_race"].start, sl["sdc"].start
+        bi[BI_N_SDC] = cfg.step.n_directions
+        bi[BI_RELAY0], bi[BI_RELAY1] = sl["relay0"].start, sl["relay1"].start
+        bi[BI_TOKEN], bi[BI_N_PC], bi[BI_PC] = sl["token"].start, cfg.place.n_cells, sl["pc"].start
+        bi[BI_LMC] = sl["lmc"].start
+        bi[BI_CW], bi[BI_CCW] = sl["amc"].start + AMC_CW, sl["amc"].start + AMC_CCW
+        bi[BI_BC], bi[BI_N_BC] = sl["bc"].start, sl["bc"].stop - sl["bc"].start
+        bi[BI_N_NEAR] = len(conn.sbc_offsets_deg)
+        bi[BI_HDC], bi[BI_N_HDC] = sl["hdc"].start, conn.hdc_deg.size
+        bi[BI_GC], bi[BI_N_GC_LAYERS] = sl[conn.gc_layers[0]].start, len(conn.gc_layers)
+        for a, c in zip(conn.gc_layers, conn.gc_layers[1:], strict=False):  # one block
+            if sl[c].start != sl[a].stop:
+                raise ValueError("CompiledBrain: the GC layers must be contiguous")
+        bi[BI_N_SIDE] = conn.n_side
+        bi[BI_GC_VX], bi[BI_GC_VY] = sl["gc_vx"].start, sl["gc_vy"].start
+        bi[BI_SPEED_V], bi[BI_ROT_V] = sl["speed"].start, sl["rot"].start
+        bi[BI_N_BANDS], bi[BI_N_OFFSETS] = enc._n_bands, enc.n_offsets
+        bf[BF_DT], bf[BF_DELTA], bf[BF_DEG_SPIKE] = enc.dt, enc.delta, enc.deg_per_spike
+        bf[BF_DECAY] = brain._decay
+        bf[BF_GAIN_V], bf[BF_GAIN_W] = brain._gain
+        bf[BF_V_MAX], bf[BF_W_MAX] = brain._v_max, brain._omega_max
+        bf[BF_DRIVE_GAIN], bf[BF_HOLD_DRIVE] = cfg.step.drive_gain, cfg.step.hold_drive
+        bf[BF_TURN_K] = float(cfg.grid.turn_inhibition)
+        bf[BF_UNIQUE] = conn.unique_range()
+        self.search = np.ascontiguousarray(enc._search)
+        self.in_fov = np.ascontiguousarray(enc._in_fov)
+        self.offset = np.ascontiguousarray(enc._offset)
+        self.near_left = np.ascontiguousarray(conn.sbc_offsets_deg > 0)
+        self.near_right = np.ascontiguousarray(conn.sbc_offsets_deg < 0)
+        self.gc_width = np.asarray(conn.gc_width, float)
+        self.gc_spacing = np.asarray(conn.gc_spacing, float)
+        self.stats = np.zeros(6)
+        self.types = np.zeros(cfg.place.n_cells, np.int64)
+        self.events = np.zeros((cfg.place.n_cells + 1, 3), np.int64)
+        self.drive = np.zeros(cfg.step.n_directions)
+        self.phases = np.zeros((len(conn.gc_layers), 2))
+        self.xy = np.zeros(2)
+        self.pull()
+
+    def pull(self) -> None:
+        """Python brain -> arrays (after ``reset``, ``set_state`` or ``restore``)."""
+        br, bi, bf = self.brain, self.bi, self.bf
+        st = br.encoder.stats
+        self.stats[:] = (st.ticks, st.speed_clipped, st.speed_negative, st.omega_clipped,
+                         st.lost_distance, st.lost_turn_deg)  # fmt: skip
+        bf[BF_MT_LMC], bf[BF_MT_CW], bf[BF_MT_CCW] = br._mt
+        bf[BF_CX], bf[BF_CY] = br.centre
+        self.types[:] = br.recruitment.types
+        bi[BI_TICK] = br.sim.tick
+        bi[BI_TOKEN_PREV], bi[BI_RECRUITED] = br._token_prev, int(br._recruited)
+        bi[BI_N_EVENTS], bi[BI_EXHAUSTED] = 0, br.recruitment.exhausted
+
+    def push(self) -> None:
+        """Arrays -> Python brain: the log's new events, counters, traces, tick."""
+        br, bi, bf = self.brain, self.bi, self.bf
+        st = br.encoder.stats
+        st.ticks, st.speed_clipped, st.speed_negative, st.omega_clipped = (
+            int(v) for v in self.stats[:4]
+        )
+        st.lost_distance, st.lost_turn_deg = float(self.stats[4]), float(self.stats[5])
+        br._mt = [float(bf[BF_MT_LMC]), float(bf[BF_MT_CW]), float(bf[BF_MT_CCW])]
+        log = br.recruitment
+        log.events.extend(tuple(int(x) for x in e) for e in self.events[: bi[BI_N_EVENTS]])
+        bi[BI_N_EVENTS] = 0
+        log.types[:] = self.types
+        log.exhausted = int(bi[BI_EXHAUSTED])
+        br.sim.tick = int(bi[BI_TICK])
+        br._token_prev, br._recruited = int(bi[BI_TOKEN_PREV]), bool(bi[BI_RECRUITED])
+
+    def args(self) -> tuple:
+        """The arguments of :func:`brain_step` (and the decoders)."""
+        return (self.fb, self.ib, self.bb, self.im, self.fm, self.bi, self.bf, self.search,
+                self.in_fov, self.offset, self.stats, self.types, self.events, self.drive,
+                self.near_left, self.near_right, self.gc_width, self.gc_spacing, self.phases,
+                self.xy)  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def brain_step(fb, ib, bb, im, fm, bi, bf, search, in_fov, offset, stats, types, events,
+               drive, near_left, near_right, gc_width, gc_spacing, phases, xy, scan, colour,
+               odo_v, odo_w, recruit):  # fmt: skip  # pragma: no cover
+    """One tick of ``Brain.step`` (``drive`` holds the decision drive); returns
+    ``(v, omega, bad)``: the motor command and -1, or the first neuron whose input was
+    not finite (nothing was changed then)."""
+    encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v, odo_w,
+           recruit)  # fmt: skip
+    return network_tick(fb, ib, bb, im, fm, bi, bf, types, events)
+
+
+@njit(cache=True, nogil=True)
+def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v, odo_w,
+           recruit):  # fmt: skip  # pragma: no cover
+    """The encoders of ``Brain.step``: odometry, scan, colour and drives into the ports."""
+    e = bi[BI_EXT]
+    # odometry encoder (Encoder.odometry)
+    stats[ST_TICKS] += 1
+    d = odo_v * bf[BF_DT]
+    if d < 0:
+        stats[ST_SPEED_NEGATIVE] += 1
+    delta = bf[BF_DELTA]
+    if abs(d) > delta:
+        stats[ST_SPEED_CLIPPED] += 1
+        stats[ST_LOST_DISTANCE] += abs(d) - delta
+        d = math.copysign(delta, d)
+    turn = math.degrees(odo_w) * bf[BF_DT]
+    dps = bf[BF_DEG_SPIKE]
+    if abs(turn) > dps:
+        stats[ST_OMEGA_CLIPPED] += 1
+        clipped = math.copysign(dps, turn)
+        stats[ST_LOST_TURN] += abs(turn - clipped)
+        turn = clipped
+    # ports
+    fb[e + bi[BI_SPEED]], fb[e + bi[BI_SPEED] + 1] = d, -d
+    fb[e + bi[BI_ROT] + CW], fb[e + bi[BI_ROT] + CCW] = -turn, turn
+    for j in range(bi[BI_N_FINE]):
+        fb[e + bi[BI_ROT_FINE] + 2 * j] = -turn
+        fb[e + bi[BI_ROT_FINE] + 2 * j + 1] = turn
+    o = e + bi[BI_SBC]
+    for i in range(bi[BI_N_SBC]):
+        fb[o + i] = 0.0
+    nb, noff, n_edges = bi[BI_N_BANDS], bi[BI_N_OFFSETS], search.size
+    for i in range(scan.size):  # encode._scan_bins
+        x = scan[i]
+        if not np.isfinite(x) or not in_fov[i]:
+            continue
+        b = 0
+        while b < n_edges and search[b] <= x:
+            b += 1
+        if 1 <= b <= nb:
+            fb[o + (b - 1) * noff + offset[i]] = 1.0
+    o = e + bi[BI_GDC]
+    ng = bi[BI_N_GDC]
+    for i in range(ng):
+        fb[o + i] = 0.0
+    for i in range(colour.size):  # encode._colour_bins
+        if 0 <= colour[i] < ng and np.isfinite(scan[i]):
+            fb[o + colour[i]] = 1.0
+    for i in range(bi[BI_N_SDC]):
+        fb[e + bi[BI_SDC_RACE] + i] = drive[i] * bf[BF_DRIVE_GAIN]
+        fb[e + bi[BI_SDC] + i] = drive[i] * bf[BF_HOLD_DRIVE]
+    fb[e + bi[BI_RELAY1]] = recruit
+
+
+@njit(cache=True, nogil=True)
+def network_tick(fb, ib, bb, im, fm, bi, bf, types, events):  # pragma: no cover
+    """The engine's tick, the recruitment log and the motor read-out of ``Brain.step``;
+    returns ``(v, omega, bad)`` as :func:`brain_step`."""
+    bad = tick_kernel(fb, ib, bb, im, fm, bi[BI_TICK])
+    if bad >= 0:
+        return 0.0, 0.0, bad
+    bi[BI_TICK] += 1
+    # the recruitment log and the motor read-out (Brain._after_tick)
+    s = bi[BI_SPK]
+    r0, r1 = bb[s + bi[BI_RELAY0]], bb[s + bi[BI_RELAY1]]
+    bi[BI_RECRUITED] = 0
+    if r0 or r1:
+        if bi[BI_TOKEN_PREV] >= 0:
+            bi[BI_RECRUITED] = 1
+            kind = 0 if r0 else 1
+            k = bi[BI_N_EVENTS]
+            events[k, 0], events[k, 1], events[k, 2] = bi[BI_TICK] - 1, bi[BI_TOKEN_PREV], kind
+            bi[BI_N_EVENTS] = k + 1
+            types[bi[BI_TOKEN_PREV]] = kind
+        else:
+            bi[BI_EXHAUSTED] += 1
+    k = -1
+    for i in range(bi[BI_N_PC]):  # argmax of the token layer
+        if bb[s + bi[BI_TOKEN] + i]:
+            k = i
+            break
+    bi[BI_TOKEN_PREV] = k
+    dec = bf[BF_DECAY]
+    bf[BF_MT_LMC] = bf[BF_MT_LMC] * dec + (1.0 if bb[s + bi[BI_LMC]] else 0.0)
+    bf[BF_MT_CW] = bf[BF_MT_CW] * dec + (1.0 if bb[s + bi[BI_CW]] else 0.0)
+    bf[BF_MT_CCW] = bf[BF_MT_CCW] * dec + (1.0 if bb[s + bi[BI_CCW]] else 0.0)
+    v = min(max(bf[BF_GAIN_V] * bf[BF_MT_LMC], 0.0), bf[BF_V_MAX])
+    w = bf[BF_GAIN_W] * (bf[BF_MT_CCW] - bf[BF_MT_CW])
+    return v, max(-bf[BF_W_MAX], min(bf[BF_W_MAX], w)), -1
+
+
+@njit(cache=True, nogil=True)
+def activity(bb, bi, types, near_left, near_right, out):  # pragma: no cover
+    """``Brain.activity`` flags into ``out`` (int64): pc0 active, pc1 active, recruited,
+    border near, LMC, near left, near right, moved (the SDC and BC spikes are read in
+    place: ``bb[spk + sdc ...]``)."""
+    s = bi[BI_SPK]
+    pc0 = pc1 = 0
+    for i in range(bi[BI_N_PC]):
+        if bb[s + bi[BI_PC] + i]:
+            t = types[i]
+            if t == 0:
+                pc0 = 1
+            elif t == 1:
+                pc1 = 1
+    near = left = right = 0
+    o = s + bi[BI_SBC]
+    for i in range(bi[BI_N_NEAR]):
+        if bb[o + i]:
+            near = 1
+            if near_left[i]:
+                left = 1
+            if near_right[i]:
+                right = 1
+    out[0], out[1], out[2], out[3] = pc0, pc1, bi[BI_RECRUITED], near
+    out[4] = 1 if bb[s + bi[BI_LMC]] else 0
+    out[5], out[6] = left, right
+    out[7] = 1 if bb[s + bi[BI_SPEED] + FWD] else 0
+
+
+@njit(cache=True, nogil=True)
+def heading_deg(fb, bb, bi):  # pragma: no cover
+    """``decode.heading_deg``: the active HDC cell(s) + the rotation counters' charge."""
+    s, n = bi[BI_SPK], bi[BI_N_HDC]
+    re = im_ = 0.0
+    count = 0
+    for i in range(n):
+        if bb[s + bi[BI_HDC] + i]:
+            a = 2 * math.pi * float(i) / n
+            re += math.cos(a)
+            im_ += math.sin(a)
+            count += 1
+    if count == 0:
+        return np.nan
+    deg = 360.0 / n
+    scl = 1.0 / count  # numpy's complex mean divides by a real as z * (1 / n)
+    cell = (math.atan2(im_ * scl, re * scl) * n / (2 * math.pi)) % n * deg
+    rv = bi[BI_ROT_V]
+    ccw = fb[rv + CCW] + (deg if bb[s + rv + CW] else 0.0)
+    return (cell + ccw - 0.5 * deg) % 360.0
+
+
+@njit(cache=True, nogil=True)
+def position(fb, bb, bi, bf, gc_width, gc_spacing, phases, xy):  # pragma: no cover
+    """``decode.position`` into ``xy`` (NaN when a GC layer has no bump)."""
+    s, n = bi[BI_SPK], bi[BI_N_SIDE]
+    nl = bi[BI_N_GC_LAYERS]
+    g0 = s + bi[BI_GC]
+    vx, vy = bi[BI_GC_VX], bi[BI_GC_VY]
+    _phases(bb[g0 : g0 + nl * n * n], n, fb[vx : vx + 2 * nl], fb[vy : vy + 2 * nl],
+            bb[s + vx : s + vx + 2 * nl], bb[s + vy : s + vy + 2 * nl], bf[BF_TURN_K],
+            phases)  # fmt: skip
+    for k in range(nl):
+        if np.isnan(phases[k, 0]) or np.isnan(phases[k, 1]):
+            xy[0] = xy[1] = np.nan
+            return
+    _combine(phases, n, gc_width, gc_spacing, bf[BF_UNIQUE], bf[BF_CX], bf[BF_CY], xy)
+    h = heading_deg(fb, bb, bi) * (math.pi / 180.0)
+    if np.isfinite(h):
+        delta = bf[BF_DELTA]
+        sp = bi[BI_SPEED_V]
+        fwd = fb[sp + FWD] + (delta if bb[s + sp + BACK] else 0.0)
+        xy[0] += (fwd - 0.5 * delta) * math.cos(h)
+        xy[1] += (fwd - 0.5 * delta) * math.sin(h)

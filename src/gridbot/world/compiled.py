@@ -1,0 +1,259 @@
+"""The MuJoCo world stepped from compiled code: :func:`world_step` is
+:meth:`MazeWorld.step <gridbot.world.mujoco_world.MazeWorld.step>` in numba.
+
+MuJoCo's own C functions (``mj_step2``, ``mj_step1``, ``mj_multiRay``) are called
+through ctypes function pointers handed to the compiled function as arguments (so the
+compiled code caches across processes), on the world's own ``mjModel`` / ``mjData``:
+the same physics, scan and contacts as the Python path, bit for bit (tested). What numba
+cannot read from Python objects it reads from the ``mjData`` struct by address:
+``ncon`` and the contact array, at offsets derived from the MuJoCo header layout and
+checked against the bindings when a :class:`CompiledWorld` is built.
+
+A :class:`CompiledWorld` holds the arrays; :meth:`CompiledWorld.pull` copies the
+Python-side bookkeeping (tick, contact flag, clip count, ...) in, :meth:`push` back out,
+so ``MazeWorld.get_state`` stays the one checkpoint of the world.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import math
+import os
+
+import mujoco
+import numpy as np
+from numba import njit
+
+from gridbot.constants import TICK_S
+from gridbot.errors import SimulationError
+from gridbot.world.odometry import Chain, Gaussian, NoNoise, OdometryNoise, Systematic
+
+# int64 parameters and state of one world (``CompiledWorld.wi``)
+WI_M, WI_D, WI_QPOS, WI_QVEL, WI_CTRL, WI_NCON, WI_ARENA, WI_STRIDE = range(8)
+WI_BODY, WI_SUBSTEPS, WI_TICK, WI_IN_CONTACT, WI_CLIPS, WI_NRAY, WI_NODO = range(8, 15)
+WI_SIZE = 15
+# float64 parameters and state (``CompiledWorld.wf``)
+WF_MAX_V, WF_MAX_OMEGA, WF_SCAN_Z, WF_RANGE_MIN, WF_RANGE_MAX, WF_MAX_PEN, WF_FPT = range(7)
+WF_SIZE = 7
+# odometry noise rows: kind, then parameters (Gaussian: sigma_v, sigma_omega;
+# systematic: scale_v, scale_omega, bias_v, bias_omega)
+ODO_GAUSSIAN, ODO_SYSTEMATIC = 1, 2
+
+_VP = ctypes.c_void_p
+
+
+@functools.cache
+def functions() -> tuple:
+    """``(mj_step1, mj_step2, mj_multiRay, memcpy, clock_gettime)`` as ctypes function
+    pointers (the clock for the loop's optional per-part timing)."""
+    path = os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
+    lib, libc = ctypes.CDLL(path), ctypes.CDLL(None)
+    step = ctypes.CFUNCTYPE(None, _VP, _VP)
+    ray = ctypes.CFUNCTYPE(None, _VP, _VP, _VP, _VP, _VP, ctypes.c_ubyte, ctypes.c_int,
+                           _VP, _VP, _VP, ctypes.c_int, ctypes.c_double)  # fmt: skip
+    copy = ctypes.CFUNCTYPE(_VP, _VP, _VP, ctypes.c_size_t)
+    clock = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int, _VP)
+    return (step(("mj_step1", lib)), step(("mj_step2", lib)), ray(("mj_multiRay", lib)),
+            copy(("memcpy", libc)), clock(("clock_gettime", libc)))  # fmt: skip
+
+
+def _struct_offsets(data: mujoco.MjData) -> tuple[int, int]:
+    """Byte offsets in ``mjData`` of ``ncon`` and of the ``arena`` pointer (the contacts
+    are the arena's first entries), from the header's layout: ``ncon`` follows
+    ``solver_fwdinv[2]``, ``warning[mjNWARNING]`` (2 ints) and ``timer[mjNTIMER]``
+    (a double and an int, padded); ``arena`` is the second pointer after ``energy[2]``."""
+    base = data._address
+    n_warn = mujoco.mjtWarning.mjNWARNING.value
+    n_timer = mujoco.mjtTimer.mjNTIMER.value
+    ncon = data.solver_fwdinv.ctypes.data - base + 16 + n_warn * 8 + n_timer * 16
+    arena = data.energy.ctypes.data - base + 16 + 8
+    return ncon, arena
+
+
+def odometry_table(noise: OdometryNoise) -> np.ndarray:
+    """The noise model as rows ``(kind, p0..p3)`` applied in order (``ValueError`` for a
+    model the compiled world does not know: the Python loop serves those)."""
+    models = noise.models if isinstance(noise, Chain) else (noise,)
+    rows = []
+    for m in models:
+        if type(m) is NoNoise:
+            continue
+        if type(m) is Gaussian:
+            rows.append((ODO_GAUSSIAN, m.sigma_v, m.sigma_omega, 0.0, 0.0))
+        elif type(m) is Systematic:
+            rows.append((ODO_SYSTEMATIC, m.scale_v, m.scale_omega, m.bias_v, m.bias_omega))
+        else:
+            raise ValueError(f"no compiled form of odometry model {type(m).__name__}")
+    return np.array(rows, dtype=np.float64).reshape(-1, 5)
+
+
+class CompiledWorld:
+    """The arrays :func:`world_step` steps for one :class:`MazeWorld` (see the module)."""
+
+    def __init__(self, world) -> None:
+        self.world = world
+        m, d = world.model, world.data
+        ncon_off, arena_off = _struct_offsets(d)
+        self.wi = np.zeros(WI_SIZE, np.int64)
+        self.wf = np.zeros(WF_SIZE)
+        wi, wf = self.wi, self.wf
+        wi[WI_M], wi[WI_D] = m._address, d._address
+        wi[WI_QPOS], wi[WI_QVEL], wi[WI_CTRL] = (d.qpos.ctypes.data, d.qvel.ctypes.data,
+                                                d.ctrl.ctypes.data)  # fmt: skip
+        wi[WI_NCON], wi[WI_ARENA] = d._address + ncon_off, d._address + arena_off
+        wi[WI_BODY], wi[WI_SUBSTEPS] = world._robot_body, world.physics.substeps
+        wi[WI_NRAY] = len(world.ray_angles)
+        r, cfg = world.maze.robot, world.scan_config
+        wf[WF_MAX_V], wf[WF_MAX_OMEGA] = r.max_v, r.max_omega
+        wf[WF_SCAN_Z] = world.physics.scan_height
+        wf[WF_RANGE_MIN], wf[WF_RANGE_MAX] = cfg.range_min, cfg.range_max
+        wf[WF_FPT] = cfg.rate_hz * TICK_S  # camera frames per tick
+        self.scan = np.zeros(len(world.ray_angles))  # the camera's current frame
+        self.colour = np.zeros(len(world.ray_angles), np.int64)
+        self.local = np.ascontiguousarray(world._local)
+        self.vec = np.zeros((len(self.local), 3))
+        self.pnt = np.zeros(3)
+        self.dist = np.zeros(len(self.local))
+        self.geomid = np.zeros(len(self.local), np.int32)
+        self.groups = world._groups
+        self.lut = world._colour_lut
+        self.odo = odometry_table(world.odometry_noise)
+        wi[WI_NODO] = len(self.odo)
+        self.qbuf = np.zeros(8)  # qpos (3), qvel (3), scratch
+        self.ibuf = np.zeros(2, np.int64)
+        self.onsets = np.zeros(0, np.int64)  # onset ticks since the last push
+        self._check_offsets()
+        self.pull()
+
+    def _check_offsets(self) -> None:
+        """The struct offsets must read what the bindings report (else refuse)."""
+        d = self.world.data
+        n = ctypes.c_int32.from_address(int(self.wi[WI_NCON])).value
+        arena = ctypes.c_void_p.from_address(int(self.wi[WI_ARENA])).value
+        stride = int(d.contact.dist.strides[0]) if d.ncon else _contact_stride(self.world)
+        self.wi[WI_STRIDE] = stride
+        if n != d.ncon or (d.ncon and arena != d.contact.dist.ctypes.data):
+            raise SimulationError(
+                f"CompiledWorld: mjData layout of MuJoCo {mujoco.__version__} is not the "
+                "one this code reads (ncon / contact offsets); run with the Python loop"
+            )
+
+    def pull(self) -> None:
+        """Python world -> arrays (after a reset or ``set_state``)."""
+        w, wi = self.world, self.wi
+        wi[WI_TICK], wi[WI_IN_CONTACT], wi[WI_CLIPS] = w.tick, int(w._in_contact), w.clip_count
+        self.wf[WF_MAX_PEN] = w.max_penetration
+        self.rng = w.rng  # set_state and reset make a new generator
+        self.scan[:], self.colour[:] = w._frame
+
+    def push(self, onsets: np.ndarray) -> None:
+        """Arrays -> Python world; ``onsets`` are the contact-onset ticks stepped since."""
+        w, wi = self.world, self.wi
+        w.tick, w._in_contact, w.clip_count = (
+            int(wi[WI_TICK]),
+            bool(wi[WI_IN_CONTACT]),
+            int(wi[WI_CLIPS]),
+        )
+        w.max_penetration = float(self.wf[WF_MAX_PEN])
+        w._collisions.extend(int(t) for t in onsets)
+        w._frame = (self.scan.copy(), self.colour.copy())
+
+    def args(self) -> tuple:
+        """The arguments of :func:`world_step` after the function pointers."""
+        return (self.wi, self.wf, self.local, self.vec, self.pnt, self.dist, self.geomid,
+                self.groups, self.lut, self.odo, self.rng, self.qbuf, self.ibuf, self.scan,
+                self.colour)  # fmt: skip
+
+
+def _contact_stride(world) -> int:
+    """``sizeof(mjContact)``: read off a contact made on a scratch copy of the data."""
+    m = world.model
+    d = mujoco.MjData(m)
+    box = next(g for g in range(m.ngeom) if m.geom_contype[g] == 1)
+    d.qpos[:2] = m.geom_pos[box][:2]
+    mujoco.mj_forward(m, d)
+    if d.ncon == 0:  # pragma: no cover - a world always has a wall
+        raise SimulationError("CompiledWorld: could not make a contact to size mjContact")
+    return int(d.contact.dist.strides[0])
+
+
+@njit(cache=True, nogil=True)
+def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut, odo, rng,
+               q, ib, v, omega, scan, colour, odometry):  # fmt: skip  # pragma: no cover
+    """One tick of :meth:`MazeWorld.step`: writes ``scan``, ``colour`` and ``odometry``
+    (measured v, omega); returns ``1`` for a contact onset + ``2`` if the command was
+    clipped."""
+    vm, wm = wf[WF_MAX_V], wf[WF_MAX_OMEGA]
+    vc = min(max(v, -vm), vm)
+    wc = min(max(omega, -wm), wm)
+    flags = 0
+    if vc != v or wc != omega:
+        wi[WI_CLIPS] += 1
+        flags = 2
+    q[0], q[1], q[2] = vc, 0.0, wc
+    mc(wi[WI_CTRL], q.ctypes.data, 24)
+    for _ in range(wi[WI_SUBSTEPS]):
+        s2(wi[WI_M], wi[WI_D])
+        s1(wi[WI_M], wi[WI_D])
+    wi[WI_TICK] += 1
+    # contacts (every contact involves the robot): onset and penetration
+    ib[0] = 0
+    mc(ib.ctypes.data, wi[WI_NCON], 4)  # an int32 into the low half (little-endian)
+    n = ib[0]
+    contact = n > 0
+    if contact:
+        mc(ib.ctypes.data, wi[WI_ARENA], 8)
+        base = ib[0]
+        lo = np.inf
+        for k in range(n):
+            mc(q.ctypes.data + 48, base + k * wi[WI_STRIDE], 8)
+            lo = min(lo, q[6])
+        if -lo > wf[WF_MAX_PEN]:
+            wf[WF_MAX_PEN] = -lo
+        if not wi[WI_IN_CONTACT]:
+            flags += 1
+    wi[WI_IN_CONTACT] = 1 if contact else 0
+    mc(q.ctypes.data, wi[WI_QPOS], 24)
+    mc(q.ctypes.data + 24, wi[WI_QVEL], 24)
+    fpt, t = wf[WF_FPT], wi[WI_TICK]
+    if math.floor(t * fpt + 1e-9) != math.floor((t - 1) * fpt + 1e-9):  # frame_due
+        _scan(ray, wi, wf, local, vec, pnt, dist, gid, groups, lut, q, scan, colour)
+    # odometry: the body's forward speed and yaw rate, through the noise model
+    om = q[5]
+    vv = q[3] * math.cos(q[2]) + q[4] * math.sin(q[2])
+    for k in range(odo.shape[0]):
+        if odo[k, 0] == ODO_GAUSSIAN:
+            n0 = rng.standard_normal()
+            n1 = rng.standard_normal()
+            vv = vv + odo[k, 1] * n0
+            om = om + odo[k, 2] * n1
+        else:
+            vv = odo[k, 1] * vv + odo[k, 3]
+            om = odo[k, 2] * om + odo[k, 4]
+    odometry[0], odometry[1] = vv, om
+    return flags
+
+
+@njit(cache=True, nogil=True)
+def _scan(
+    ray, wi, wf, local, vec, pnt, dist, gid, groups, lut, q, scan, colour
+):  # pragma: no cover
+    """The depth scan of ``MazeWorld._scan``: the rays rotated with the heading, then
+    MuJoCo's ray caster, with LaserScan semantics."""
+    c, s = math.cos(q[2]), math.sin(q[2])
+    for i in range(local.shape[0]):
+        vec[i, 0] = local[i, 0] * c + local[i, 1] * (-s)
+        vec[i, 1] = local[i, 0] * s + local[i, 1] * c
+    pnt[0], pnt[1], pnt[2] = q[0], q[1], wf[WF_SCAN_Z]
+    rmin, rmax = wf[WF_RANGE_MIN], wf[WF_RANGE_MAX]
+    ray(wi[WI_M], wi[WI_D], pnt.ctypes.data, vec.ctypes.data, groups.ctypes.data, 1,
+        wi[WI_BODY], gid.ctypes.data, dist.ctypes.data, 0, local.shape[0], rmax)  # fmt: skip
+    for i in range(local.shape[0]):
+        g = gid[i]
+        if g < 0 or dist[i] > rmax:
+            scan[i], colour[i] = np.inf, -1
+        elif dist[i] < rmin:
+            scan[i], colour[i] = np.nan, -1
+        else:
+            scan[i], colour[i] = dist[i], lut[g]

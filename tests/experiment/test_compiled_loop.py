@@ -1,0 +1,72 @@
+"""The compiled closed loop gives the run the Python reference loop gives: the same
+report (but for wall-clock fields) and the same recording, dataset by dataset."""
+
+import dataclasses
+
+import h5py
+import numpy as np
+import pytest
+
+from gridbot.experiment.protocol import OdometryNoise, Protocol, Stage
+from gridbot.experiment.run import Run
+from gridbot.world import Maze
+
+TIMING = ("wall_seconds", "real_time_factor")
+
+
+def _datasets(path):
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(
+            lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None
+        )
+    return out
+
+
+def _both(tmp_path, protocol, seed=2):
+    reps = {}
+    for loop in ("python", "compiled"):
+        p = dataclasses.replace(protocol, loop=loop)
+        reps[loop] = Run(tmp_path / loop, Maze.default(), p, seed, progress=False).execute()
+        for k in TIMING:
+            reps[loop].pop(k)
+    return reps
+
+
+STAGES = (
+    Stage("wall_follow", 4.0, "wall_follow"),
+    Stage("explore", 3.0, "explore"),
+    Stage("blind", 3.0, "blind", vision=False),
+)
+
+
+@pytest.mark.parametrize(
+    "protocol",
+    [
+        Protocol(stages=STAGES, checkpoint_every_s=3.0, weight_snapshot_every_s=2.5),
+        Protocol(  # odometry noise (draws in the loop) and a dead half of the view
+            stages=(dataclasses.replace(STAGES[0], dead_sectors=((0.0, 29.0),)), *STAGES[1:]),
+            odometry=OdometryNoise("gaussian", 0.02, 0.02),
+            checkpoint_every_s=3.0,
+        ),
+    ],
+    ids=["default", "noise+dead-fov"],
+)
+def test_compiled_loop_equals_the_python_loop(tmp_path, protocol):
+    reps = _both(tmp_path, protocol)
+    assert reps["compiled"] == reps["python"]
+    assert reps["python"]["stages"][0]["distance_m"] > 0.3  # it drove
+    a = _datasets(tmp_path / "python" / "recording.h5")
+    b = _datasets(tmp_path / "compiled" / "recording.h5")
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    assert a["spikes/tick"].size > 1000
+
+
+def test_compiled_loop_needs_the_numba_backend():
+    from gridbot.errors import ValidationError
+
+    with pytest.raises(ValidationError, match="loop: python"):
+        Protocol(stages=STAGES, backend="numpy")
+    assert Protocol(stages=STAGES, backend="numpy", loop="python").loop == "python"
