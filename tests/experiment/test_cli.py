@@ -33,7 +33,7 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
     printed = capsys.readouterr()
     assert "[wall_follow]" in printed.err and "RTF" in printed.err  # the progress bar
     assert printed.out.splitlines()[-1].startswith("done: ")
-    for name in ("config.yaml", "world.yaml", "recording.h5", "checkpoint.pkl", "report.md"):
+    for name in ("config.yaml", "world.yaml", "recording.h5", "checkpoint.npz", "report.md"):
         assert (out / name).stat().st_size > 0, name
     rep = json.loads((out / "report.json").read_text())
     for key in (
@@ -84,7 +84,7 @@ def test_bad_config_is_a_clear_error(tmp_path, capsys, text, message):
 
 def test_resume_of_a_folder_without_checkpoint(tmp_path, capsys):
     assert main(["run", "--resume", str(tmp_path)]) == 2
-    assert "no checkpoint.pkl" in capsys.readouterr().err
+    assert "no checkpoint.npz" in capsys.readouterr().err
 
 
 def test_fault_and_noise_flags_reach_the_protocol(tmp_path):

@@ -49,7 +49,7 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, tiny_protocol):
 def test_resume_without_checkpoint_is_a_clear_error(tmp_path):
     from gridbot.errors import ValidationError
 
-    with pytest.raises(ValidationError, match="no checkpoint.pkl"):
+    with pytest.raises(ValidationError, match="no checkpoint.npz"):
         Run.resume(tmp_path)
 
 

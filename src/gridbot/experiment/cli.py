@@ -166,7 +166,8 @@ def _resumable(folder: Path, progress: bool) -> list:
     todo = [p for p in seeds if not (p / "report.json").exists()]
     if not seeds:
         raise ValidationError(
-            f"--resume {folder}: no run folder (config.yaml) or seed-N runs in it"
+            f"--resume {folder}: no checkpoint.npz (a stopped run) and no seed-N runs in "
+            f"that folder; start a new run instead"
         )
     if not todo:
         raise ValidationError(f"--resume {folder}: every run of the batch has finished")

@@ -27,8 +27,9 @@ RUN_FILES = (
     "config.yaml",
     "world.yaml",
     "recording.h5",
-    "checkpoint.pkl",
-    "checkpoint.pkl.tmp",
+    "checkpoint.npz",
+    "checkpoint.npz.tmp",
+    "checkpoint.pkl",  # written by versions before data-only checkpoints
     "report.json",
     "report.md",
     "figures",
@@ -55,7 +56,7 @@ def describe(out: Path) -> str:
     """What a non-empty folder holds, in a few words (for error messages)."""
     if (out / "report.json").exists():
         return "a finished run"
-    if (out / "checkpoint.pkl").exists():
+    if (out / "checkpoint.npz").exists() or (out / "checkpoint.pkl").exists():
         return "a stopped run (it can be continued)"
     if (out / "config.yaml").exists():
         return "the start of a run"

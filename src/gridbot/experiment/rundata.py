@@ -1,7 +1,7 @@
 """One reader for a run folder: :class:`RunData`.
 
 A run folder holds ``config.yaml`` (seed, protocol, connectome), ``world.yaml``,
-``recording.h5``, ``checkpoint.pkl``, ``report.json`` / ``report.md`` and ``figures/``.
+``recording.h5``, ``checkpoint.npz``, ``report.json`` / ``report.md`` and ``figures/``.
 This module is the one place that knows the recording's layout (:data:`LAYOUT`; the
 writer, :mod:`gridbot.experiment.recording`, declares exactly these names): the report,
 the figures and ``scripts/`` read a run through :class:`RunData`, never by dataset paths.
