@@ -21,6 +21,7 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("census", None): ("gridbot.connectome.census", "neurons and synapses per layer"),
     ("world", "show"): ("gridbot.world.cli", "draw a world from above (and a camera view)"),
     ("demo", None): ("gridbot.plots.demo", "a short engine demo that writes a spike raster"),
+    ("export", None): ("gridbot.export.cli", "a finished run as NWB (spikes, pose) or NIR (graph)"),
 }
 
 GROUP_HELP = {"bench": "benchmarks (print JSON)", "world": "inspect worlds"}
