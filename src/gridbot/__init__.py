@@ -19,6 +19,7 @@ Subpackages, with imports flowing one way (checked by import-linter, ``make lint
 - ``gridbot.connectome``: every cell type of the paper, built on the engine.
 - ``gridbot.plots``: figures drawn from arrays.
 - ``gridbot.experiment``: decision strategies, the closed loop, recordings, reports.
+- ``gridbot.export``: a finished run as an NWB file or a NIR graph (``gridbot export``).
 
 Cell-type abbreviations: ``docs/glossary.md``. Where the model departs from the paper:
 ``docs/connectome.md``, "Departures from the paper".

@@ -93,7 +93,9 @@ def ragged_spike_times(data: Any, counts: np.ndarray, out: np.ndarray, window: i
         ticks, cells = data.spikes(None, t0, t0 + window)
         if not cells.size:
             continue
-        order = np.argsort(cells, kind="stable")  # ticks stay ascending within a neuron
+        # stable: ticks stay ascending within a neuron (a radix sort on 16-bit keys)
+        key = cells.astype(np.uint16) if counts.size <= 1 << 16 else cells
+        order = np.argsort(key, kind="stable")
         cells, ticks = cells[order], ticks[order]
         first = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]])
         runs = np.diff(np.r_[first, cells.size])
