@@ -15,6 +15,7 @@ from collections.abc import Sequence
 # (command, subcommand or None) -> (module, help)
 COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("run", None): ("gridbot.experiment.cli", "run the paper's experiment (or a demo)"),
+    ("sweep", None): ("gridbot.experiment.sweep", "a grid of runs (worlds, seeds, axes) on Dask"),
     ("bench", "engine"): ("gridbot.engine.bench", "time the spiking engine per tick"),
     ("bench", "world"): ("gridbot.world.bench", "time the MuJoCo world per tick and soak it"),
     ("bench", "connectome"): ("gridbot.connectome.bench", "time the full connectome per tick"),
