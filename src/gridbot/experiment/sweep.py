@@ -29,6 +29,9 @@ from pathlib import Path
 from typing import Any
 
 from gridbot.errors import ValidationError
+from gridbot.experiment.sweep_spec import SweepSpec, load_spec
+
+__all__ = ["SweepResult", "SweepSpec", "claim", "load_spec", "run_point", "run_sweep"]
 
 SPEC_FILE = "sweep.yaml"
 LEDGER = "points.json"
@@ -107,11 +110,12 @@ def run_point(task: dict) -> dict:
 
 
 # ---- the sweep folder ---------------------------------------------------------------------------
-def claim(spec: Any, out: Path) -> None:
+def claim(spec: SweepSpec, out: str | Path) -> None:
     """Make ``out`` this spec's sweep folder: new or empty (the spec is stored), or one
     that holds the same spec; anything else is refused and left as it was."""
     import yaml
 
+    out = Path(out)
     canonical = yaml.safe_load(yaml.safe_dump(spec.canonical(), sort_keys=False))
     stored = out / SPEC_FILE
     if out.exists() and not out.is_dir():
@@ -145,7 +149,7 @@ def claim(spec: Any, out: Path) -> None:
 
 # ---- the driver -----------------------------------------------------------------------------
 def run_sweep(
-    spec: Any,
+    spec: SweepSpec,
     out: str | Path | None = None,
     *,
     client: Any = None,
@@ -230,6 +234,10 @@ class _Book:
     def save(self) -> list[Path]:
         from gridbot.experiment import sweep_table
 
+        for p in self.points:  # a point cut short (Ctrl-C, a lost cluster) that can resume
+            o = self.outcomes[p.name]
+            if o.status == "pending" and self.state(p) == "stopped":
+                o.status = "stopped"
         tmp = self.out / f".{LEDGER}.tmp"
         tmp.write_text(json.dumps({k: asdict(v) for k, v in self.outcomes.items()}, indent=1))
         os.replace(tmp, self.out / LEDGER)
@@ -390,8 +398,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from gridbot.experiment.sweep_spec import load_spec
-
     result = run_sweep(
         load_spec(args.spec),
         args.out,
