@@ -11,6 +11,7 @@ import pickle
 import subprocess
 import sys
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
@@ -151,6 +152,38 @@ def test_another_spec_or_a_folder_that_is_no_sweep_is_refused(tmp_path, capsys):
         from gridbot.experiment.sweep import run_sweep
 
         run_sweep(parse_spec({}), tmp_path / "x", scheduler="tcp://nowhere:1", workers=2)
+
+
+def test_summary_plots_take_every_axis_and_leave_out_unfinished_runs(tmp_path):
+    from gridbot.experiment.sweep_spec import parse_spec
+    from gridbot.experiment.sweep_table import summary_plots
+    from gridbot.plots.sweep import metrics_by_value
+
+    _rooms(tmp_path)
+    spec = parse_spec({"worlds": ["default", "box.yaml"], "seeds": "1-2",
+                       "axes": {"protocol.odometry": {"ideal": {"kind": "none"},
+                                                      "noisy": {"kind": "gaussian"}}}},
+                      "spec", tmp_path)  # fmt: skip
+    rows = []
+    for k, p in enumerate(spec.points()):
+        rows.append({"point": p.name, "status": "failed" if k == 0 else "done",
+                     "world": p.world, **dict(p.axes), "map_precision": 0.1 * k,
+                     "map_recall": 0.05 * k, "stages.blind.vision": False,
+                     "stages.explore.vision": True, "collisions.blind": k,
+                     "collisions.explore": 100})  # fmt: skip
+    paths = summary_plots(spec, rows, tmp_path)
+    assert [p.name for p in paths] == ["by_world.png", "by_odometry.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    # the figure itself: one panel per metric, the axis labels as ticks, NaN left out
+    y = np.array([np.nan, 0.2, 0.4, 0.6])
+    fig = metrics_by_value(["ideal", "noisy"], np.array([0, 0, 1, 1]),
+                           np.array(["default", "box", "default", "box"]),
+                           {"map precision": y, "contacts": y * 10}, xlabel="odometry")  # fmt: skip
+    axes = fig.get_axes()
+    assert [a.get_title() for a in axes] == ["map precision", "contacts"]
+    assert [t.get_text() for t in axes[0].get_xticklabels()] == ["ideal", "noisy"]
+    dots = [ln for ln in axes[0].get_lines() if ln.get_marker() == "o"]
+    assert sorted(len(ln.get_xdata()) for ln in dots) == [1, 2]  # 3 finite runs in 2 worlds
 
 
 # ---- sweeps on Dask -----------------------------------------------------------------------------
