@@ -236,7 +236,7 @@ def test_sweep_runs_reports_failures_and_resumes(tmp_path, capsys):
     arg = {"out": str(out / p2), "world": pt2.world_file, "protocol": pt2.protocol}
     subprocess.run([sys.executable, "-c", code, json.dumps(arg)], check=True, timeout=120)
     p2_config = (out / p2 / "config.yaml").stat().st_mtime_ns
-    (out / p3).mkdir()  # a checkpoint an older Gridbot wrote
+    (out / p3).mkdir()  # a checkpoint an older Gridbot wrote (a pickle: never loaded)
     (out / p3 / "checkpoint.pkl").write_bytes(pickle.dumps({"version": 1, "tick": 300}))
 
     # first call, no retries: p1 runs, p2 resumes, p3 fails and is reported, exit code 1
@@ -246,7 +246,7 @@ def test_sweep_runs_reports_failures_and_resumes(tmp_path, capsys):
     assert "0 finished earlier (skipped), 2 to resume, 1 to run" in printed.out
     assert f"done    {p1}" in printed.out and f"done    {p2}" in printed.out
     assert f"{p3} failed after 1 attempts: ValidationError" in printed.err
-    assert "checkpoint version 1 is not supported" in printed.err
+    assert "its checkpoint is a pickle" in printed.err
     rows = _rows(out)
     assert list(rows) == [p1, p2, p3]
     for name, world in ((p1, "default"), (p2, "box")):
@@ -265,7 +265,7 @@ def test_sweep_runs_reports_failures_and_resumes(tmp_path, capsys):
     assert RunData(out / p2).n_ticks == 1000
     r = rows[p3]
     assert (r["status"], r["attempts"], r["world"], r["seed"]) == ("failed", 1, "hall", 2)
-    assert "checkpoint version 1" in r["error"] and r["map_precision"] is None
+    assert "is a pickle" in r["error"] and r["map_precision"] is None
     assert "Traceback" in (out / "errors" / f"{p3}.attempt1.txt").read_text()
     assert (out / "by_avoid_deg.png").stat().st_size > 10_000
     assert (out / "by_world.png").stat().st_size > 10_000
@@ -285,7 +285,7 @@ def test_sweep_runs_reports_failures_and_resumes(tmp_path, capsys):
     assert [(r["status"], r["attempts"]) for r in rows.values()] == [("done", 1), ("done", 1),
                                                                      ("done", 3)]  # fmt: skip
     assert rows[p3][AVOID] == 60 and math.isfinite(rows[p3]["map_recall"])
-    assert "checkpoint version 1" in rows[p3]["error"]  # why it took more than one attempt
+    assert "is a pickle" in rows[p3]["error"]  # why it took more than one attempt
     assert json.loads((out / p3 / "report.json").read_text())["robot_seconds"] == 10.0
     hall = Maze.from_yaml(tmp_path / "hall.yaml").to_yaml()
     assert RunData(out / p3).maze.to_yaml() == hall  # the retry ran in p3's own world

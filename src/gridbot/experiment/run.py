@@ -190,7 +190,7 @@ class Run:
 
         rec = self.recording
         if status == "interrupted":
-            rec.rec.flush()
+            rec.rec.close()  # flushed and released: another process may resume it now
             if self.progress:
                 print(
                     f"interrupted at tick {self.tick}; everything so far is flushed to "

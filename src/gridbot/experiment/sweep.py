@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from gridbot.errors import ValidationError
+from gridbot.experiment.checkpoint import CHECKPOINT
 from gridbot.experiment.sweep_spec import SweepSpec, load_spec
 
 __all__ = ["SweepResult", "SweepSpec", "claim", "load_spec", "run_point", "run_sweep"]
@@ -74,7 +75,7 @@ def run_point(task: dict) -> dict:
     mark = folder / ATTEMPT_MARK
     try:
         mode = task["mode"]
-        if (mode == "fresh" and (folder / "checkpoint.pkl").is_file() and mark.is_file()
+        if (mode == "fresh" and (folder / CHECKPOINT).is_file() and mark.is_file()
                 and mark.read_text() == task["attempt"]):  # fmt: skip
             mode = "resume"
         if mode == "resume":
@@ -229,7 +230,8 @@ class _Book:
         folder = self.folder(p)
         if (folder / "report.json").is_file():
             return "done"
-        return "stopped" if (folder / "checkpoint.pkl").is_file() else "new"
+        stopped = (folder / CHECKPOINT).is_file() or (folder / "checkpoint.pkl").is_file()
+        return "stopped" if stopped else "new"
 
     def save(self) -> list[Path]:
         from gridbot.experiment import sweep_table
