@@ -44,13 +44,16 @@ STAGES = (
     "protocol",
     [
         Protocol(stages=STAGES, checkpoint_every_s=3.0, weight_snapshot_every_s=2.5),
-        Protocol(  # odometry noise (draws in the loop) and a dead half of the view
+        Protocol(  # odometry noise (draws in the loop), a dead half of the view, a 30 Hz
+            # camera and its frames recorded
             stages=(dataclasses.replace(STAGES[0], dead_sectors=((0.0, 29.0),)), *STAGES[1:]),
             odometry=OdometryNoise("gaussian", 0.02, 0.02),
             checkpoint_every_s=3.0,
+            camera_hz=30.0,
+            record_scan=True,
         ),
     ],
-    ids=["default", "noise+dead-fov"],
+    ids=["default", "noise+dead-fov+30Hz+scans"],
 )
 def test_compiled_loop_equals_the_python_loop(tmp_path, protocol):
     reps = _both(tmp_path, protocol)
@@ -62,6 +65,13 @@ def test_compiled_loop_equals_the_python_loop(tmp_path, protocol):
     for name in a:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
     assert a["spikes/tick"].size > 1000
+    if protocol.record_scan:  # one frame per 1/30 s, vision off (NaN) in the blind stage
+        ticks = a["scan/tick"]
+        assert abs(ticks.size - 30 * 10) <= 1 and a["scan/range"].shape == (ticks.size, 64)
+        blind = ticks >= 700
+        assert (
+            np.isnan(a["scan/range"][blind]).all() and not np.isnan(a["scan/range"][~blind]).all()
+        )
 
 
 def test_compiled_loop_needs_the_numba_backend():

@@ -46,6 +46,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="half of the field of view dead during stages with vision",
     )
+    parser.add_argument(
+        "--record-scan",
+        action="store_true",
+        help="record every camera frame (for gridbot export --mcap and replays)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -77,6 +82,8 @@ def protocol_and_config(args: argparse.Namespace):
     if args.odometry_noise is not None:
         s = float(args.odometry_noise)
         protocol = replace(protocol, odometry=OdometryNoise("gaussian", s, s))
+    if getattr(args, "record_scan", False):
+        protocol = replace(protocol, record_scan=True)
     if args.dead_fov:  # the left half of the view (0 to 29 degrees) in stages with vision
         protocol = replace(
             protocol,

@@ -41,8 +41,8 @@ from gridbot.world.compiled import CompiledWorld, functions, world_step
 
 # per-robot counters (``CompiledRobot.cnt``)
 C_TICK, C_SPIKES, C_DECODED, C_ONSETS, C_SAMPLES, C_ROWS, C_ERROR = range(7)
-C_TP, C_FP, C_FN = 7, 8, 9
-C_SIZE = 10
+C_TP, C_FP, C_FN, C_FRAMES = 7, 8, 9, 10
+C_SIZE = 11
 #: ticks per call of robot_ticks between flushes of the recording buffers
 CHUNK = 2048
 #: the parts of a compiled tick timed with ``timing=True`` (``CompiledRobot.parts``)
@@ -113,7 +113,11 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         pops,
         tm,
         tbuf,
+        fr_tick,
+        fr_range,
+        fr_colour,
     ) = R[4]
+    record_frames = fr_tick.size > 0
     s1, s2, ray, mc, clk = fns
     timing = tm.size > 0
     t0 = _clock(clk, tbuf) if timing else 0
@@ -190,6 +194,13 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         if flags & 1:
             onsets[cnt[C_ONSETS]] = tick
             cnt[C_ONSETS] += 1
+        if record_frames and flags & 4:  # a new camera frame, as the network received it
+            k = cnt[C_FRAMES]
+            fr_tick[k] = tick
+            for i in range(scan.size):
+                fr_range[k, i] = scan[i]
+                fr_colour[k, i] = colour[i]
+            cnt[C_FRAMES] = k + 1
         if timing:
             t1 = _clock(clk, tbuf)
             tm[4] += t1 - t0
@@ -255,6 +266,10 @@ class CompiledRobot:
         #: ns spent per part of the tick (``PARTS``), summed, with ``timing``
         self.parts = np.zeros(len(PARTS) if timing else 0, np.int64)
         self.tbuf = np.zeros(2, np.int64)
+        frames = self.chunk + 1 if run.protocol.record_scan else 0
+        self.fr_tick = np.zeros(frames, np.int64)
+        self.fr_range = np.zeros((frames, n_rays), np.float32)
+        self.fr_colour = np.zeros((frames, n_rays), np.int8)
 
     # ---- stages and state -----------------------------------------------------------------
     def enter(self, k: int) -> tuple[int, bool, bool]:
@@ -288,7 +303,7 @@ class CompiledRobot:
                 (self.mask, self.scan, self.colour, self.odometry, self.ray_deg),
                 (self.cnt, self.table, self.dec_tick, self.dec_pose, self.sp_tick,
                  self.sp_idx, self.onsets, self.samples, self.sample_bc, self.pops, self.parts,
-                 self.tbuf))  # fmt: skip
+                 self.tbuf, self.fr_tick, self.fr_range, self.fr_colour))  # fmt: skip
 
     def flush(self) -> None:
         """Buffers -> recording, counters and the Python objects; buffers emptied."""
@@ -312,6 +327,11 @@ class CompiledRobot:
         if k:
             rec.append(LAYOUT["spikes"] + "/tick", self.sp_tick[:k])
             rec.append(LAYOUT["spikes"] + "/index", self.sp_idx[:k])
+        k = int(c[C_FRAMES])
+        if k:
+            rec.append(LAYOUT["scan_tick"], self.fr_tick[:k])
+            rec.append(LAYOUT["scan_range"], self.fr_range[:k])
+            rec.append(LAYOUT["scan_colour"], self.fr_colour[:k])
         counters = run.counters
         stage = run.protocol.stages[self.stage_k]
         k = int(c[C_ONSETS])
@@ -335,7 +355,7 @@ class CompiledRobot:
         agent.decision.drive[:] = self.brain.drive
         agent.decision.recruit = float(self.vw[2])
         c[C_SPIKES : C_ROWS + 1] = 0
-        c[C_TP] = c[C_FP] = c[C_FN] = 0
+        c[C_TP] = c[C_FP] = c[C_FN] = c[C_FRAMES] = 0
         run.tick = int(c[C_TICK])
 
 

@@ -118,6 +118,10 @@ class Protocol:
     #: frames per second of the camera (the depth scan): 100 = a scan every tick; the
     #: paper's RGB-D camera runs at 30 (between frames the last one is held)
     camera_hz: float = 100.0
+    #: record every camera frame as the network received it (``scan/*`` in the recording:
+    #: float32 ranges and int8 colours, ~0.2 kB per frame before compression), for
+    #: ``gridbot export --mcap`` and replays
+    record_scan: bool = False
     #: ``compiled``: many ticks per call of one compiled function (experiment/loop.py);
     #: ``python``: the readable reference loop, one Python call per part per tick. Both
     #: give the same run (tested); ``backend: numpy`` needs ``loop: python``.
@@ -142,6 +146,10 @@ class Protocol:
             raise ValidationError(
                 f"Protocol.camera_hz: frames per second in (0, 100], at most one per 10 ms "
                 f"tick (got {self.camera_hz!r})"
+            )
+        if not isinstance(self.record_scan, bool):
+            raise ConfigTypeError(
+                f"Protocol.record_scan: must be true or false (got {self.record_scan!r})"
             )
         if self.loop not in ("compiled", "python"):
             raise ValidationError(f"Protocol.loop: 'compiled' or 'python' (got {self.loop!r})")

@@ -23,14 +23,19 @@ from gridbot.experiment.rundata import LAYOUT, TICK_COLUMNS
 class RunRecording:
     """The per-tick writer of one run (``decode_every``: ticks between decoded poses)."""
 
-    def __init__(self, recorder: Recorder, decode_every: int = 10) -> None:
+    def __init__(self, recorder: Recorder, decode_every: int = 10, scans: bool = False) -> None:
         self.rec = recorder
         self.decode_every = int(decode_every)
+        self.scans = bool(scans)  # record every camera frame (protocol.record_scan)
         self._spikes = LAYOUT["spikes"]
 
-    def declare(self, brain: Any, attrs: dict[str, Any]) -> None:
+    def declare(self, brain: Any, attrs: dict[str, Any], n_rays: int = 0) -> None:
         """Create every dataset (a new file) and write the run's attributes."""
         rec = self.rec
+        if self.scans:
+            rec.series(LAYOUT["scan_tick"], (), np.int64)
+            rec.series(LAYOUT["scan_range"], (n_rays,), np.float32)
+            rec.series(LAYOUT["scan_colour"], (n_rays,), np.int8)
         rec.series(LAYOUT["tick"], (len(TICK_COLUMNS),), np.float64)
         rec.attrs(LAYOUT["tick"])["columns"] = json.dumps(TICK_COLUMNS)
         rec.series(LAYOUT["decoded_tick"], (), np.int64)
@@ -63,6 +68,10 @@ class RunRecording:
         rec.events(self._spikes, tick, np.flatnonzero(brain.spiked))
         if obs.new_collisions:
             rec.append(LAYOUT["collisions"], tick)
+        if self.scans and obs.new_frame:
+            rec.append(LAYOUT["scan_tick"], tick)
+            rec.append(LAYOUT["scan_range"], obs.scan.astype(np.float32))
+            rec.append(LAYOUT["scan_colour"], obs.colour.astype(np.int8))
 
     def snapshot_weights(self, brain: Any, tick: int) -> None:
         """Store the weights of every plastic projection as of ``tick``."""

@@ -97,11 +97,14 @@ class Run:
     def _new_recording(self) -> RunRecording:
         import json
 
-        recording = RunRecording(Recorder(self.out / RECORDING, "w"))
+        recording = RunRecording(Recorder(self.out / RECORDING, "w"),
+                                 scans=self.protocol.record_scan)  # fmt: skip
         stages = [{"name": s.name, "ticks": n}
                   for s, n in zip(self.protocol.stages, self.stage_ticks, strict=True)]  # fmt: skip
-        attrs = {"seed": self.seed, "dt": self.dt, "stages": json.dumps(stages)}
-        recording.declare(self.agent.brain, attrs)
+        rays = np.degrees(self.agent.base.ray_angles)
+        attrs = {"seed": self.seed, "dt": self.dt, "stages": json.dumps(stages),
+                 "ray_angles_deg": json.dumps(rays.tolist())}  # fmt: skip
+        recording.declare(self.agent.brain, attrs, n_rays=rays.size)
         return recording
 
     # ---- checkpoints ------------------------------------------------------------------------
@@ -125,7 +128,8 @@ class Run:
         """A run restored from ``out_dir``'s config, world and last checkpoint, its
         recording cut back to the checkpoint, ready to :meth:`execute` on."""
         run, state = cls._restore(Path(out_dir), progress)
-        run.recording = RunRecording(Recorder(run.out / RECORDING, "a"))
+        run.recording = RunRecording(Recorder(run.out / RECORDING, "a"),
+                                     scans=run.protocol.record_scan)  # fmt: skip
         run.recording.rec.truncate(state["recorder"], keep_snapshots_before=run.tick)
         return run
 

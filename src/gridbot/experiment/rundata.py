@@ -37,6 +37,11 @@ LAYOUT = {
     "spikes": "spikes",  # group: tick (int64) + index (int32, into the whole network)
     "collisions": "collisions",  # (k,) int64: ticks of contact onsets
     "weights": "weights",  # group: "<projection>@<tick>" float32 snapshots, attr tick
+    # with protocol.record_scan: every camera frame as the network received it (faults
+    # applied; LaserScan semantics: NaN invalid, inf no return)
+    "scan_tick": "scan/tick",  # (f,) int64: the tick of each frame
+    "scan_range": "scan/range",  # (f, n_rays) float32, metres
+    "scan_colour": "scan/colour",  # (f, n_rays) int8: goal colour id or -1
 }
 #: columns of the per-tick table: true pose, odometry as measured, motor command, stage
 TICK_COLUMNS = ["x", "y", "heading_deg", "odo_v", "odo_omega", "cmd_v", "cmd_omega", "stage"]
@@ -268,6 +273,26 @@ class RunData:
         if not ticks:
             return np.zeros(0, np.int64), np.zeros(0, np.int32)
         return np.concatenate(ticks), np.concatenate(cells)
+
+    def scans(self, start: int = 0, stop: int | None = None):
+        """``(ticks (f,), ranges (f, n_rays) float32, colours (f, n_rays) int8)`` of the
+        camera frames in ticks ``[start, stop)`` as the network received them (recorded
+        with ``protocol.record_scan``); ray angles in :attr:`ray_angles_deg`."""
+        with self._file() as f:
+            if LAYOUT["scan_tick"] not in f:
+                raise ValidationError(
+                    f"RunData.scans: {self.out} recorded no scans; run with "
+                    f"protocol.record_scan: true (gridbot run --record-scan)"
+                )
+            t = f[LAYOUT["scan_tick"]]
+            a = _first_at_least(t, start)
+            b = t.shape[0] if stop is None else _first_at_least(t, stop)
+            return t[a:b], f[LAYOUT["scan_range"]][a:b], f[LAYOUT["scan_colour"]][a:b]
+
+    @property
+    def ray_angles_deg(self) -> np.ndarray:
+        """The scan's ray angles (degrees, CCW positive, relative to the heading)."""
+        return np.asarray(json.loads(self._attrs["ray_angles_deg"]), float)
 
     def weight_ticks(self, projection: str) -> list[int]:
         """Ticks at which the weights of ``projection`` were snapshotted."""

@@ -183,7 +183,7 @@ def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
                q, ib, v, omega, scan, colour, odometry):  # fmt: skip  # pragma: no cover
     """One tick of :meth:`MazeWorld.step`: writes ``scan``, ``colour`` and ``odometry``
     (measured v, omega); returns ``1`` for a contact onset + ``2`` if the command was
-    clipped."""
+    clipped + ``4`` if the camera delivered a new frame."""
     vm, wm = wf[WF_MAX_V], wf[WF_MAX_OMEGA]
     vc = min(max(v, -vm), vm)
     wc = min(max(omega, -wm), wm)
@@ -219,6 +219,7 @@ def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
     fpt, t = wf[WF_FPT], wi[WI_TICK]
     if math.floor(t * fpt + 1e-9) != math.floor((t - 1) * fpt + 1e-9):  # frame_due
         _scan(ray, wi, wf, local, vec, pnt, dist, gid, groups, lut, q, scan, colour)
+        flags += 4
     # odometry: the body's forward speed and yaw rate, through the noise model
     om = q[5]
     vv = q[3] * math.cos(q[2]) + q[4] * math.sin(q[2])

@@ -128,7 +128,8 @@ class MazeWorld:
             self._collisions.append(self.tick)
             new = 1
         self._in_contact = contact
-        if frame_due(self.tick, self.scan_config.rate_hz):
+        fresh = frame_due(self.tick, self.scan_config.rate_hz)
+        if fresh:
             self._frame = self._scan()
         scan, colour = self._frame  # between frames the camera's last frame is held
         heading = d.qpos[2]
@@ -136,7 +137,7 @@ class MazeWorld:
         v_meas = qvel[0] * math.cos(heading) + qvel[1] * math.sin(heading)
         odo = self.odometry_noise(float(v_meas), float(qvel[2]), self.rng)
         self.last_observation = obs = Observation(
-            scan, colour, np.array(odo), self.tick, new, clipped
+            scan, colour, np.array(odo), self.tick, new, clipped, new_frame=fresh
         )
         return obs
 

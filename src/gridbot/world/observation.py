@@ -80,6 +80,7 @@ class Observation:
     clipped: bool = False  # the command was clipped to the robot's limits
     vision: bool = True  # False when a wrapper switched vision off
     frame_dropped: bool = False  # True when a wrapper dropped this frame
+    new_frame: bool = True  # the camera delivered a new frame this tick (else the last is held)
 
 
 def frame_due(tick: int, rate_hz: float) -> bool:
