@@ -72,6 +72,12 @@ def test_compiled_loop_equals_the_python_loop(tmp_path, protocol):
         assert (
             np.isnan(a["scan/range"][blind]).all() and not np.isnan(a["scan/range"][~blind]).all()
         )
+        from gridbot.experiment.rundata import RunData
+
+        data = RunData(tmp_path / "compiled")
+        t, r, c = data.scans(100, 400)
+        assert t.min() >= 100 and t.max() < 400 and r.shape == (t.size, 64) == c.shape
+        assert data.ray_angles_deg.size == 64 and abs(data.ray_angles_deg[-1] - 29.0) < 1e-9
 
 
 def test_compiled_loop_needs_the_numba_backend():
