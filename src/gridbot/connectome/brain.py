@@ -112,9 +112,11 @@ class Brain:
         return self.recruitment.types
 
     # ---- episode ---------------------------------------------------------------------
-    def reset(self, heading_deg: float = 90.0, position=(0.0, 0.0), decode_centre=None) -> None:
+    def reset(self, heading_deg: float = 90.0, position=(0.0, 0.0), decode_centre=None,
+              token: int = 0) -> None:  # fmt: skip
         """A fresh brain (initial state, no learned synapses) calibrated to the start
-        pose: one calibration tick lights the HDC cell, the GC discs and the token.
+        pose: one calibration tick lights the HDC cell, the GC discs and the token (cell
+        ``token``: the next free PC; -1 for none).
 
         ``decode_centre``: centre of the window (``unique_range()`` wide per axis) over
         which :meth:`position` decodes the GC code; default the start position. Give the
@@ -155,7 +157,8 @@ class Brain:
         n = conn.n_side
         inputs |= {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
         inputs["hdc"][c % conn.hdc_deg.size] = 1.0
-        inputs["token"][0] = 1.0
+        if token >= 0:
+            inputs["token"][token] = 1.0
         vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
         for k, name in enumerate(conn.gc_layers):
             phase = np.array([x, y]) / conn.gc_width[k]
@@ -168,8 +171,20 @@ class Brain:
             inputs[name] = pat
         sim.step(inputs)
         self._ext[:] = 0.0
-        self._token_prev = 0
+        self._token_prev = int(token)
         self._ready = True
+
+    def recalibrate(self, heading_deg: float, position, decode_centre=None) -> None:
+        """Move the head-direction and grid bumps to a new pose, keeping everything
+        learned: every weight and synapse, the recruitment log, the next free PC and the
+        encoder counts (a saved map used with the robot placed elsewhere)."""
+        learned = self.sim.get_state()
+        log, stats = copy.deepcopy(self.recruitment), copy.deepcopy(self.encoder.stats)
+        self.reset(heading_deg, position, decode_centre, token=self._token_prev)
+        state = self.sim.get_state()
+        state.W, state.exists = learned.W, learned.exists
+        self.sim.set_state(state)
+        self.recruitment, self.encoder.stats = log, stats
 
     def port_values(
         self,

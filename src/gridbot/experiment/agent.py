@@ -110,6 +110,17 @@ class Agent:
             "decision": (self.decision.drive.copy(), self.decision.recruit),
         }
 
+    def set_base_state(self, s: dict) -> None:
+        """:meth:`set_state` for the world under the fault stack only (the wrappers of the
+        state's run may differ from this run's), the brain and the command."""
+        world = s["world"]
+        while "inner" in world:
+            world = world["inner"]
+        self.base.set_state(world)
+        self.brain.set_state(s["brain"])
+        self.v, self.omega = s["v"], s["omega"]
+        self.decision = Decision(s["decision"][0].copy(), s["decision"][1])
+
     def set_state(self, s: dict) -> None:
         self.world.set_state(s["world"])
         self.brain.set_state(s["brain"])

@@ -72,6 +72,9 @@ def run(
     out: str | Path | None = None,
     progress: bool = False,
     force: bool = False,
+    load_map: str | Path | None = None,
+    stages: Any = None,
+    start: Any = None,
 ) -> RunData:
     """Run the protocol with ``brain`` in ``world`` and return the run, read.
 
@@ -86,6 +89,11 @@ def run(
         ``runs/latest`` at it. A folder that already holds anything is refused (nothing
         in it changes) unless ``force=True``, which replaces the run files in it.
     progress: show a progress bar.
+    load_map: start from a saved map, ``"RUN"`` or ``"RUN:STAGE"``: the network RUN had
+        learned by the end of STAGE (default: its last stage with vision), the protocol and
+        connectome of RUN, and unless ``world`` or ``start`` (``(x, y, heading_deg)``) say
+        otherwise the world as it was then; ``stages`` picks RUN's stages to run (default:
+        those after the map's); ``brain`` and ``protocol`` must then be left out.
 
     A run stopped by Ctrl-C raises ``KeyboardInterrupt`` after flushing everything; it
     continues with ``gridbot run --resume FOLDER``.
@@ -93,10 +101,22 @@ def run(
     from gridbot.experiment import folders
     from gridbot.experiment.run import Run
 
-    maze, config, proto = _world(world), _brain(brain), _protocol(protocol)
+    start_from = None
+    if load_map is not None:
+        if brain is not None or protocol is not None:
+            raise ConfigTypeError(
+                "run: load_map takes the map's connectome and protocol; leave out brain and "
+                "protocol (pick stages with stages=)"
+            )
+        m = from_map(load_map, stages=stages, world=world, start=start, seed=seed)
+        maze, config, proto, seed = m["maze"], m["connectome_config"], m["protocol"], m["seed"]
+        start_from = m["start_from"]
+    else:
+        maze, config, proto = _world(world), _brain(brain), _protocol(protocol)
     if out is not None:  # checked before anything is built or written
         folders.claim(out, force=force, flag="out")
     r = Run(out or folders.DEFAULT_ROOT, maze, proto, seed, config, progress=progress)
+    r.start_from = start_from
     if out is None:  # made only now: a run that cannot be built leaves no empty folder
         r.out = folders.new_run_folder(seed)
         folders.point_latest(r.out)
@@ -110,3 +130,72 @@ def run(
 def load(out: str | Path) -> RunData:
     """A run folder written earlier (``gridbot run`` or :func:`run`), read."""
     return RunData(out)
+
+
+def from_map(source: str | Path, *, stages: Any = None, world: Any = None, start: Any = None,
+             seed: int | None = None) -> dict:  # fmt: skip
+    """What a run started from a saved map needs: ``source`` is a run folder, optionally
+    ``FOLDER:STAGE`` (default: its last stage with vision); ``stages`` the stage names of
+    the source's protocol to run (default: those after the map's); ``world`` another
+    world and ``start`` another start pose ``(x, y, heading_deg)`` (the brain's bumps move
+    there, what it learned stays); ``seed`` (default: the source's). Returns the keyword
+    arguments of :class:`~gridbot.experiment.run.Run` plus ``start_from``."""
+    import dataclasses
+    import math
+
+    from gridbot.errors import ValidationError, suggest
+    from gridbot.experiment import checkpoint
+    from gridbot.world.model import Pose
+
+    text = str(source)
+    folder, _, stage = text.rpartition(":") if ":" in text and not Path(text).exists() else (
+        text, "", "")  # fmt: skip
+    data = RunData(folder)
+    names = [s.name for s in data.protocol.stages]
+    if not stage:
+        with_vision = [s.name for s in data.protocol.stages if s.vision]
+        saved = [n for n in with_vision if (data.out / "maps" / f"{n}.npz").exists()]
+        if not saved:
+            raise ValidationError(
+                f"--load-map {folder}: no saved map of a stage with vision (maps/<stage>.npz); "
+                f"the run was made before saved maps existed or stopped before a stage ended"
+            )
+        stage = saved[-1]
+    if stage not in names:
+        raise ValidationError(
+            f"--load-map {text}: no stage {stage!r} in that run{suggest(stage, names)}; "
+            f"its stages are {names}"
+        )
+    state = checkpoint.read(data.out, what="--load-map", name=f"maps/{stage}.npz")
+    if stages is None:
+        chosen = data.protocol.stages[names.index(stage) + 1 :]
+    else:
+        wanted = [s.strip() for s in (stages.split(",") if isinstance(stages, str) else stages)]
+        for w in wanted:
+            if w not in names:
+                raise ValidationError(
+                    f"--stages: no stage {w!r} in {folder}{suggest(w, names)}; its stages are "
+                    f"{names}"
+                )
+        chosen = [data.protocol.stages[names.index(w)] for w in wanted]
+    if not chosen:
+        raise ValidationError(
+            f"--load-map {text}: no stage left to run after {stage!r}; name them with --stages"
+        )
+    maze = _world(world) if world is not None else data.maze
+    if start is not None:
+        x, y, h = (float(v) for v in (start.split(",") if isinstance(start, str) else start))
+        maze = dataclasses.replace(maze, start=Pose(x, y, math.radians(h)))
+    protocol = dataclasses.replace(data.protocol, stages=tuple(chosen))
+    return {
+        "maze": maze,
+        "protocol": protocol,
+        "seed": data.seed if seed is None else int(seed),
+        "connectome_config": data.connectome_config,
+        "start_from": {
+            "agent": state["agent"],
+            "exact": world is None and start is None,
+            "source": str(data.out),
+            "stage": stage,
+        },  # fmt: skip
+    }

@@ -16,7 +16,9 @@ from pathlib import Path
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--world", help="world file (YAML or ROS map YAML); default: double T-maze")
     parser.add_argument("--config", help="YAML with 'protocol:' and/or 'connectome:' sections")
-    parser.add_argument("--seed", type=int, default=1, help="run seed (default: %(default)s)")
+    parser.add_argument(
+        "--seed", type=int, default=None, help="run seed (default: 1, or the saved map's)"
+    )
     parser.add_argument(
         "--seeds",
         metavar="LIST",
@@ -31,6 +33,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--force", action="store_true", help="with --out: replace the run already in that folder"
     )
     parser.add_argument("--quick", action="store_true", help="~10 robot-minutes preset for demos")
+    parser.add_argument(
+        "--load-map",
+        metavar="RUN[:STAGE]",
+        help="start from a saved map: the network learned by the end of STAGE of RUN "
+        "(default: its last stage with vision), the world as it was then",
+    )
+    parser.add_argument(
+        "--stages",
+        metavar="NAMES",
+        help="with --load-map: the stages of RUN's protocol to run (default: those after)",
+    )
+    parser.add_argument(
+        "--start",
+        metavar="X,Y,DEG",
+        help="with --load-map: place the robot there instead (the brain re-anchors its "
+        "position code; what it learned stays)",
+    )
     parser.add_argument(
         "--resume", metavar="DIR", help="continue the stopped run (or batch of seeds) in DIR"
     )
@@ -137,8 +156,25 @@ def main(args: argparse.Namespace) -> int:
         return _done(runs, reps, done_line)
     if args.force and not args.out:
         raise ValidationError("--force replaces the run in --out DIR; give --out DIR with it")
-    protocol, connectome_config = protocol_and_config(args)
-    maze = Maze.from_yaml(args.world) if args.world else Maze.default()
+    start_from = None
+    if args.load_map:
+        if args.quick or args.config or args.seeds:
+            raise ValidationError(
+                "--load-map takes the protocol and connectome of the saved map's run; leave "
+                "out --quick, --config and --seeds (pick stages with --stages)"
+            )
+        from gridbot.experiment.api import from_map
+
+        m = from_map(args.load_map, stages=args.stages, world=args.world, start=args.start,
+                     seed=args.seed)  # fmt: skip
+        protocol, connectome_config, maze = m["protocol"], m["connectome_config"], m["maze"]
+        args.seed, start_from = m["seed"], m["start_from"]
+    else:
+        if args.stages or args.start:
+            raise ValidationError("--stages and --start go with --load-map RUN")
+        protocol, connectome_config = protocol_and_config(args)
+        maze = Maze.from_yaml(args.world) if args.world else Maze.default()
+    args.seed = 1 if args.seed is None else args.seed
     seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
     if args.out:  # checked before anything is built or written
         folders.claim(args.out, force=args.force)
@@ -146,6 +182,8 @@ def main(args: argparse.Namespace) -> int:
     batch = args.seeds is not None
     runs = [Run(root / f"seed-{n}" if batch else root, maze, protocol, n, connectome_config,
                 progress=progress) for n in seeds]  # fmt: skip
+    for r in runs:
+        r.start_from = start_from
     if not args.out:  # made only now: a run that cannot be built leaves no empty folder
         top = folders.new_run_folder(args.seeds.replace(",", "_") if batch else args.seed,
                                      prefix="seeds" if batch else "seed")  # fmt: skip

@@ -33,6 +33,7 @@ RUN_FILES = (
     "report.json",
     "report.md",
     "figures",
+    "maps",
 )
 DEFAULT_ROOT = Path("runs")
 

@@ -10,6 +10,7 @@ into the folder it is given; :func:`gridbot.run` and ``gridbot run`` choose and 
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -54,6 +55,8 @@ class Run:
         self.connectome_config = connectome_config
         self.progress = progress
         self.stop_after_ticks = stop_after_ticks  # for tests: simulate a kill mid-way
+        #: a saved map to start from (``load_map``): ``{"agent": state, "exact": bool}``
+        self.start_from: dict | None = None
         #: time the parts of each compiled tick (``gridbot bench run``)
         self.timing = False
         self.dt = TICK_S
@@ -91,6 +94,8 @@ class Run:
         cfg = {"seed": self.seed, "protocol": self.protocol.to_dict()}
         if self.connectome_config is not None:
             cfg["connectome"] = self.connectome_config.to_dict()
+        if self.start_from is not None:  # provenance: the saved map this run started from
+            cfg["load_map"] = {k: self.start_from[k] for k in ("source", "stage", "exact")}
         (self.out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
         self.maze.to_yaml(self.out / "world.yaml")
 
@@ -108,20 +113,27 @@ class Run:
         return recording
 
     # ---- checkpoints ------------------------------------------------------------------------
+    def _state(self) -> dict:
+        return {
+            "tick": self.tick,
+            "agent": self.agent.get_state(),
+            "strategies": [s.get_state() for s in self.strategies],
+            "counters": self.counters,
+            "recorder": self.recording.rec.position(),
+            "wall_seconds": self.wall_seconds,
+        }
+
     def checkpoint(self) -> None:
         assert self.recording is not None
         self.recording.rec.flush()
-        checkpoint.write(
-            self.out,
-            {
-                "tick": self.tick,
-                "agent": self.agent.get_state(),
-                "strategies": [s.get_state() for s in self.strategies],
-                "counters": self.counters,
-                "recorder": self.recording.rec.position(),
-                "wall_seconds": self.wall_seconds,
-            },
-        )
+        checkpoint.write(self.out, self._state())
+
+    def save_map(self, stage: str) -> None:
+        """The state at the end of ``stage``: ``maps/<stage>.npz``, a saved map a new run
+        can start from (``gridbot run --load-map``)."""
+        self.recording.rec.flush()
+        (self.out / "maps").mkdir(exist_ok=True)
+        checkpoint.write(self.out, self._state(), name=f"maps/{stage}.npz")
 
     @classmethod
     def resume(cls, out_dir: str | Path, *, progress: bool = True) -> Run:
@@ -180,6 +192,21 @@ class Run:
             self._write_inputs()
             self.recording = self._new_recording()
             self.agent.start()
+            if self.start_from is not None:
+                self._apply_start()
+
+    def _apply_start(self) -> None:
+        """Start from a saved map: the learned network and, unless the robot was placed
+        in another world or pose, the world exactly as the map left it."""
+        state = self.start_from["agent"]
+        if self.start_from.get("exact", True):
+            self.agent.set_base_state(state)
+        else:  # the brain keeps what it learned; its bumps move to the new start pose
+            s = self.maze.start
+            xmin, ymin, xmax, ymax = self.maze.bounds()
+            self.agent.brain.set_state(state["brain"])
+            self.agent.brain.recalibrate(math.degrees(s.heading), (s.x, s.y),
+                                         ((xmin + xmax) / 2, (ymin + ymax) / 2))  # fmt: skip
 
     def _python_tick(self, k: int, stage: Stage) -> None:
         """One tick of the reference loop."""
@@ -280,6 +307,8 @@ def execute_runs(
                         r.checkpoint()
                 if stop_after is not None and tick >= stop_after:
                     raise KeyboardInterrupt
+            for r in runs:  # the learned network at the end of each stage
+                r.save_map(stage.name)
     except KeyboardInterrupt:
         status = "interrupted"
     finally:
