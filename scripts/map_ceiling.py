@@ -96,6 +96,10 @@ def lattice(maze, sizes=(0.1, 0.125, 0.15, 0.2, 0.25, 0.3, 0.5, 0.7), resolution
     return rows
 
 
+def _f(x) -> str:
+    return "n/a" if x is None else f"{x:.3f}"
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="*")
@@ -107,11 +111,11 @@ def main(argv: list[str] | None = None) -> None:
         print("| field side | precision | recall | q | fields | in the near band |")
         print("|---|---|---|---|---|---|")
         for s, p, r, q, n, nb in lattice(Maze.default()):
-            print(f"| {s} m | {p:.3f} | {r:.3f} | {q} | {n} | {nb} |")
+            print(f"| {s} m | {_f(p)} | {_f(r)} | {q} | {n} | {nb} |")
     for run_dir in a.runs:
         print(f"{run_dir}\n| map | precision | recall | coverage |\n|---|---|---|---|")
         for label, p, r, c in ceiling(run_dir):
-            print(f"| {label} | {p:.3f} | {r:.3f} | {c:.3f} |")
+            print(f"| {label} | {_f(p)} | {_f(r)} | {_f(c)} |")
 
 
 if __name__ == "__main__":

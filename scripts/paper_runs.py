@@ -45,22 +45,32 @@ def run(out: Path, name: str, args: list[str], quick: bool, config: str | None =
     return RunData(folder).report
 
 
+def _f(x, fmt: str = ".3f") -> str:
+    return "–" if x is None else format(x, fmt)
+
+
 def _pr(m: dict | None) -> str:
-    return "–" if not m else f"{m['precision']:.3f} / {m['recall']:.3f}"
+    return "–" if not m else f"{_f(m['precision'])} / {_f(m['recall'])}"
+
+
+def _goals(r: dict) -> str:
+    """Goal recall per colour: a share since report version 2, a bool before."""
+    return " / ".join(
+        _f(float(v), ".2f") if v is not None else "–" for v in r["goal_recall"].values()
+    )
 
 
 def row(name: str, r: dict) -> str:
     c = r["collisions"]
-    goals = sum(r["goal_recall"].values())
+    goals = _goals(r)
     path = " / ".join(f"{s['distance_m']:.0f}" for s in r["stages"])
     reach = " / ".join(f"{s['reach']:.2f}" if "reach" in s else "–" for s in r["stages"])
     return (
         f"| {name} | {r['pc0']} | {r['pc1']} | {' / '.join(str(v) for v in c.values())} | "
         f"{path} | {reach} | "
-        f"{r['coverage']:.3f} | {r['map_precision']:.3f} / {r['map_recall']:.3f} | "
-        f"{r['blind_bc_agreement']['precision']:.3f} / {r['blind_bc_agreement']['recall']:.3f} | "
-        f"{_pr(r.get('blind_path_map'))} | "
-        f"{goals}/4 | {r['heading_error_deg']['final']:.2f} | "
+        f"{_f(r['coverage'])} | {_f(r['map_precision'])} / {_f(r['map_recall'])} | "
+        f"{_pr(r['blind_bc_agreement'])} | {_pr(r.get('blind_path_map'))} | "
+        f"{goals} | {r['heading_error_deg']['final']:.2f} | "
         f"{r['position_error_m']['final']:.3f} / {r['position_error_m']['max']:.3f} | "
         f"{r['wall_seconds']:.0f} s ({r['real_time_factor']:.0f}×) |"
     )
@@ -90,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         "| run | PC0 | PC1 | collisions (per stage) | path per stage (m) | reach per stage "
         "| coverage | map P / R "
-        "| blind BC P / R | blind-path map P / R | goals | heading err final (°) "
+        "| blind BC P / R | blind-path map P / R | goal recall | heading err final (°) "
         "| position err final / max (m) | wall time |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]

@@ -19,7 +19,8 @@ def test_map_ceiling_scores_a_run_and_a_lattice(finished_run, capsys):
     mc = _script("map_ceiling")
     rows = mc.ceiling(str(finished_run))
     learned = rows[0]
-    assert learned[0] == "learned, all PCs" and all(0.0 <= v <= 1.0 for v in learned[1:])
+    assert learned[0] == "learned, all PCs"
+    assert all(v is None or 0.0 <= v <= 1.0 for v in learned[1:])  # None: nothing to count
     from gridbot.experiment.rundata import RunData
 
     rep = RunData(finished_run).report

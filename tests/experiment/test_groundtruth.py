@@ -40,12 +40,13 @@ def test_blind_path_map_scores_the_fired_bcs_against_the_walls_there():
     assert near and len(near) < 36
     far = tuple(np.flatnonzero(~truth).tolist())[:2]
     exact = blind_path_map(maze, [(0, x, y, near)] * 3, 36, 0.35)
-    assert exact == {"precision": 1.0, "recall": 1.0, "n": 3}
+    assert exact == {"precision": 1.0, "recall": 1.0, "near_recall": 1.0, "n": 3}
     half = near[: len(near) // 2]
     r = blind_path_map(maze, [(0, x, y, half + far)], 36, 0.35)
     assert r["precision"] == len(half) / (len(half) + len(far))
     assert r["recall"] == len(half) / len(near)
-    assert blind_path_map(maze, [], 36, 0.35)["n"] == 0
+    empty = blind_path_map(maze, [], 36, 0.35)
+    assert empty["n"] == 0 and empty["precision"] is None and empty["recall"] is None
 
 
 def test_path_reach_is_the_share_of_free_space_near_the_path():

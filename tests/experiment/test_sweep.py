@@ -254,9 +254,12 @@ def test_sweep_runs_reports_failures_and_resumes(tmp_path, capsys):
         assert (r["status"], r["attempts"], r["error"]) == ("done", 1, "")
         assert (r["world"], r["seed"], r[AVOID]) == (world, 2, 60)
         assert r["robot_seconds"] == 10.0 and r["stages.blind.vision"] is False
-        for key in ("map_precision", "map_recall", "coverage", "blind_path_map.recall",
-                    "position_error_m.final", "elapsed_s", "collisions.blind"):  # fmt: skip
+        for key in ("map_precision", "map_recall", "coverage", "position_error_m.final",
+                    "elapsed_s", "collisions.blind"):  # fmt: skip
             assert math.isfinite(r[key]), (name, key)
+        # a share with an empty denominator is null (report version 2), never a fake 1.0
+        bp = r["blind_path_map.recall"]
+        assert (bp is None or (isinstance(bp, float) and math.isnan(bp))) or 0 <= bp <= 1
         assert r["pc0"] + r["pc1"] + r["pc_unused"] == 500
         assert RunData(out / name).report["map_recall"] == r["map_recall"]
         used = yaml.safe_load((out / name / "config.yaml").read_text())["protocol"]

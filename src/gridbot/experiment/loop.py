@@ -41,8 +41,8 @@ from gridbot.world.compiled import CompiledWorld, functions, world_step
 
 # per-robot counters (``CompiledRobot.cnt``)
 C_TICK, C_SPIKES, C_DECODED, C_ONSETS, C_SAMPLES, C_ROWS, C_ERROR = range(7)
-C_TP, C_FP, C_FN, C_FRAMES = 7, 8, 9, 10
-C_SIZE = 11
+C_TP, C_FP, C_FN, C_FRAMES, C_CONTACT = 7, 8, 9, 10, 11
+C_SIZE = 12
 #: ticks per call of robot_ticks between flushes of the recording buffers
 CHUNK = 2048
 #: the parts of a compiled tick timed with ``timing=True`` (``CompiledRobot.parts``)
@@ -194,6 +194,8 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         if flags & 1:
             onsets[cnt[C_ONSETS]] = tick
             cnt[C_ONSETS] += 1
+        if flags & 8:
+            cnt[C_CONTACT] += 1
         if record_frames and flags & 4:  # a new camera frame, as the network received it
             k = cnt[C_FRAMES]
             fr_tick[k] = tick
@@ -340,6 +342,7 @@ class CompiledRobot:
             rec.append(LAYOUT["collisions"], onsets)
             counters.collisions[stage.name] += k
             counters.collision_ticks.extend(int(t) for t in onsets)
+        counters.contact_ticks[stage.name] += int(c[C_CONTACT])
         counters.blind_tp += int(c[C_TP])
         counters.blind_fp += int(c[C_FP])
         counters.blind_fn += int(c[C_FN])
@@ -355,7 +358,7 @@ class CompiledRobot:
         agent.decision.drive[:] = self.brain.drive
         agent.decision.recruit = float(self.vw[2])
         c[C_SPIKES : C_ROWS + 1] = 0
-        c[C_TP] = c[C_FP] = c[C_FN] = c[C_FRAMES] = 0
+        c[C_TP] = c[C_FP] = c[C_FN] = c[C_FRAMES] = c[C_CONTACT] = 0
         run.tick = int(c[C_TICK])
 
 

@@ -17,13 +17,17 @@ from gridbot.experiment.groundtruth import true_border_directions
 from gridbot.world import geometry
 
 
-def precision_recall(tp: int, fp: int, fn: int) -> tuple[float, float]:
-    precision = tp / (tp + fp) if tp + fp else 1.0
-    recall = tp / (tp + fn) if tp + fn else 1.0
-    return float(precision), float(recall)
+def ratio(num: int, den: int) -> float | None:
+    """``num / den``, or ``None`` for an empty denominator (never a vacuous 1.0)."""
+    return float(num / den) if den else None
 
 
-def score(recalled: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+def precision_recall(tp: int, fp: int, fn: int) -> tuple[float | None, float | None]:
+    """Precision and recall; ``None`` where the denominator is empty."""
+    return ratio(tp, tp + fp), ratio(tp, tp + fn)
+
+
+def score(recalled: np.ndarray, truth: np.ndarray) -> tuple[float | None, float | None]:
     """``(precision, recall)`` of boolean ``recalled`` against boolean ``truth`` (same
     shape), over all their entries."""
     tp = int((recalled & truth).sum())
@@ -37,48 +41,93 @@ def free_points(maze, resolution: float = 0.05) -> np.ndarray:
     return np.stack([gx[fs.mask], gy[fs.mask]], axis=1)
 
 
-def goal_points(maze, goal, depth: float, resolution: float = 0.05) -> np.ndarray:
-    """Free points in front of a goal patch, up to ``depth`` from its wall face."""
-    wall = maze.walls[goal.wall]
-    s0, s1 = goal.extent
-    a = np.asarray(wall.start) + wall.direction * s0
-    b = np.asarray(wall.start) + wall.direction * s1
-    off = wall.normal * goal.side * (wall.thickness / 2)
-    pts = []
-    for t in np.linspace(0, 1, max(2, int(np.linalg.norm(b - a) / resolution))):
-        base = a + (b - a) * t + off
-        for d in np.arange(maze.robot.radius + resolution, depth, resolution):
-            pts.append(base + wall.normal * goal.side * d)
-    pts = np.array(pts).reshape(-1, 2)
-    return pts[geometry.is_free(maze, pts, maze.robot.radius)]
+#: a wall this close to the robot's body (m) must be recalled (the safety figure)
+NEAR_BODY_M = 0.15
+#: a recalled border counts as right for ``precision_tol`` if a wall lies within the
+#: near band plus this (m) in its bin
+TOLERANCE_M = 0.2
+#: goal precision: a goal cell's firing counts as localised within this of its patch (m)
+GOAL_NEAR_M = 1.0
+#: goal recall: the share of the free points this deep in front of the patch where it fires
+GOAL_FRONT_M = 0.5
 
 
-def map_quality(data: Any, resolution: float = 0.05, goal_resolution: float = 0.01) -> dict:
-    """Coverage, BC map precision/recall and goal recall of what the network learned
-    (``data``: a :class:`~gridbot.experiment.rundata.RunData`).
+def map_quality(data: Any, resolution: float = 0.05) -> dict:
+    """The learned map's figures of merit (``data``: a
+    :class:`~gridbot.experiment.rundata.RunData`), over the free-space lattice, vision off,
+    from the learned weights (docs/experiment.md "Figures of merit"):
 
-    Goal recall is sampled on a finer lattice (``goal_resolution``) than the map: place
-    fields can be a few cm across, and a 5 cm lattice in front of a goal can miss them all.
-    """
+    coverage (all PCs, PC0, PC1); strict map precision / recall (a wall within the near
+    band in the 10° bin); ``near_recall`` (walls within 0.15 m of the body); the tolerant
+    ``precision_tol`` (a wall within the band + 0.2 m); per goal colour
+    ``goal_precision`` and ``goal_recall``. ``None`` marks an empty denominator; ``n``
+    holds the denominators."""
     maze = data.maze
     pts = free_points(maze, resolution)
     pc = data.place_cells_at(pts)  # (N, n_pc) bool
-    coverage = float(pc.any(axis=1).mean()) if len(pts) else 0.0
+    types = data.pc_types
     recalled = data.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
-    truth = true_border_directions(maze, pts, recalled.shape[1], data.border_near_m)
+    n_bc = recalled.shape[1]
+    truth = true_border_directions(maze, pts, n_bc, data.border_near_m)
+    near = true_border_directions(maze, pts, n_bc, maze.robot.radius + NEAR_BODY_M)
+    tol = true_border_directions(maze, pts, n_bc, data.border_near_m + TOLERANCE_M)
     precision, recall = score(recalled, truth)
-    goals = {}
-    for goal in maze.goals:
-        gp = goal_points(maze, goal, data.goal_near_m, goal_resolution)
-        fired = data.goal_cells_at(gp)[:, goal.colour_id] if len(gp) else np.zeros(0, bool)
-        goals[goal.colour] = bool(fired.any())
-    return {
-        "coverage": coverage,
+    n_rec = int(recalled.sum())
+    out = {
+        "coverage": float(pc.any(axis=1).mean()) if len(pts) else None,
+        "coverage_pc0": float(pc[:, types == 0].any(axis=1).mean()) if len(pts) else None,
+        "coverage_pc1": float(pc[:, types == 1].any(axis=1).mean()) if len(pts) else None,
         "precision": precision,
         "recall": recall,
-        "goal_recall": goals,
-        "n_points": int(len(pts)),
+        "near_recall": ratio(int((recalled & near).sum()), int(near.sum())),
+        "precision_tol": ratio(int((recalled & tol).sum()), n_rec),
+        "n": {
+            "points": int(len(pts)),
+            "recalled": n_rec,
+            "true": int(truth.sum()),
+            "near": int(near.sum()),
+        },  # fmt: skip
     }
+    goals = goal_quality(data, pts)
+    out["goal_precision"] = {c: g["precision"] for c, g in goals.items()}
+    out["goal_recall"] = {c: g["recall"] for c, g in goals.items()}
+    out["n"]["goals"] = {c: {"fires": g["fires"], "front": g["front"]} for c, g in goals.items()}
+    return out
+
+
+def goal_quality(data: Any, pts: np.ndarray) -> dict:
+    """Per goal colour, over the free lattice ``pts``: ``precision`` = the share of points
+    where its goal cell fires that lie within 1 m of the patch; ``recall`` = the share of
+    the points up to 0.5 m in front of the patch where it fires; and the denominators."""
+    maze = data.maze
+    fired = data.goal_cells_at(pts)
+    out = {}
+    for goal in maze.goals:
+        a, b, normal = _patch(maze, goal)
+        rel = pts - a
+        along = np.clip(rel @ (b - a) / max(float((b - a) @ (b - a)), 1e-12), 0.0, 1.0)
+        dist = np.hypot(*(pts - (a + along[:, None] * (b - a))).T)
+        depth = rel @ normal
+        inside = (along > 0.0) & (along < 1.0)
+        front = inside & (depth > 0) & (depth <= GOAL_FRONT_M)
+        f = fired[:, goal.colour_id]
+        out[goal.colour] = {
+            "precision": ratio(int((f & (dist <= GOAL_NEAR_M)).sum()), int(f.sum())),
+            "recall": ratio(int((f & front).sum()), int(front.sum())),
+            "fires": int(f.sum()),
+            "front": int(front.sum()),
+        }
+    return out
+
+
+def _patch(maze, goal) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The goal patch's face segment ``a -> b`` and its outward normal."""
+    wall = maze.walls[goal.wall]
+    s0, s1 = goal.extent
+    off = wall.normal * goal.side * (wall.thickness / 2)
+    a = np.asarray(wall.start) + wall.direction * s0 + off
+    b = np.asarray(wall.start) + wall.direction * s1 + off
+    return a, b, wall.normal * goal.side
 
 
 def field_blobs(fs: Any, fire: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -108,16 +157,20 @@ def field_blobs(fs: Any, fire: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def blind_path_map(maze, samples: list, n_directions: int, near: float) -> dict:
     """Precision/recall of the BCs that fired along the blind walk (vision off: recall
     only, as the robot's drifting path integration placed it) against the true borders
-    at the true position, in all ``n_directions``. ``samples`` are ``(tick, x, y, BC
-    indices)``; ``n`` is how many were scored (0: no blind stage, both 1.0)."""
+    at the true position, in all ``n_directions``, and ``near_recall`` of the walls
+    within 0.15 m of the body. ``samples`` are ``(tick, x, y, BC indices)``; ``n`` is how
+    many were scored (``None`` figures where nothing was there to score)."""
     if not samples:
-        return {"precision": 1.0, "recall": 1.0, "n": 0}
+        return {"precision": None, "recall": None, "near_recall": None, "n": 0}
     pts = np.array([(x, y) for _, x, y, _ in samples], dtype=float)
     recalled = np.zeros((len(samples), n_directions), dtype=bool)
     for k, (_, _, _, idx) in enumerate(samples):
         recalled[k, list(idx)] = True
     precision, recall = score(recalled, true_border_directions(maze, pts, n_directions, near))
-    return {"precision": precision, "recall": recall, "n": int(len(samples))}
+    close = true_border_directions(maze, pts, n_directions, maze.robot.radius + NEAR_BODY_M)
+    return {"precision": precision, "recall": recall,
+            "near_recall": ratio(int((recalled & close).sum()), int(close.sum())),
+            "n": int(len(samples))}  # fmt: skip
 
 
 def path_reach(free: np.ndarray, path_xy: np.ndarray, within: float = 0.25) -> float:

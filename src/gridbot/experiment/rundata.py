@@ -133,11 +133,6 @@ class RunData:
         return float(self.connectome_config.sensory.band_edges[1])
 
     @property
-    def goal_near_m(self) -> float:
-        """A goal patch nearer than this (m) is "near" (``border_near_m`` + 0.15 m)."""
-        return self.border_near_m + 0.15
-
-    @property
     def dt(self) -> float:
         return float(self._attrs["dt"])
 

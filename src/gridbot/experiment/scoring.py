@@ -22,6 +22,8 @@ class Counters:
 
     collisions: dict[str, int] = field(default_factory=dict)
     collision_ticks: list[int] = field(default_factory=list)
+    #: ticks spent touching a wall, per stage
+    contact_ticks: dict[str, int] = field(default_factory=dict)
     blind_tp: int = 0
     blind_fp: int = 0
     blind_fn: int = 0
@@ -35,7 +37,8 @@ class Scorer:
 
     def __init__(self, stage_names: list[str], ray_angles_deg: np.ndarray, border_near_m: float,
                  blind_sample_every: int = 50) -> None:  # fmt: skip
-        self.counters = Counters(collisions={name: 0 for name in stage_names})
+        self.counters = Counters(collisions={name: 0 for name in stage_names},
+                                 contact_ticks={name: 0 for name in stage_names})  # fmt: skip
         self.ray_deg = np.asarray(ray_angles_deg, dtype=float)
         self.border_near_m = float(border_near_m)
         self.blind_sample_every = int(blind_sample_every)
@@ -45,6 +48,8 @@ class Scorer:
         if obs.new_collisions:
             c.collisions[stage.name] += 1
             c.collision_ticks.append(tick)
+        if agent.base.in_contact:
+            c.contact_ticks[stage.name] += 1
         if not stage.vision:
             true = agent.true_pose()
             raw = agent.unfaulted_observation()

@@ -351,6 +351,11 @@ def _client(scheduler: str | None, workers: int | None):
     return cm()
 
 
+def _share(x) -> str:
+    """A share for the console: ``n/a`` for null (an empty denominator)."""
+    return "n/a" if x is None else f"{x:.2f}"
+
+
 def _done_line(p: Any, out: Path, o: Outcome) -> str:
     from gridbot.experiment.rundata import RunData
 
@@ -363,7 +368,7 @@ def _done_line(p: Any, out: Path, o: Outcome) -> str:
     again = f", attempt {o.attempts}" if o.attempts > 1 else ""
     return (
         f"done    {p.name} ({o.elapsed_s:.0f} s{again}): map P/R "
-        f"{rep.get('map_precision', float('nan')):.2f}/{rep.get('map_recall', float('nan')):.2f}, "
+        f"{_share(rep.get('map_precision'))}/{_share(rep.get('map_recall'))}, "
         f"blind contacts {blind}"
     )
 

@@ -183,7 +183,7 @@ def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
                q, ib, v, omega, scan, colour, odometry):  # fmt: skip  # pragma: no cover
     """One tick of :meth:`MazeWorld.step`: writes ``scan``, ``colour`` and ``odometry``
     (measured v, omega); returns ``1`` for a contact onset + ``2`` if the command was
-    clipped + ``4`` if the camera delivered a new frame."""
+    clipped + ``4`` if the camera delivered a new frame + ``8`` while touching a wall."""
     vm, wm = wf[WF_MAX_V], wf[WF_MAX_OMEGA]
     vc = min(max(v, -vm), vm)
     wc = min(max(omega, -wm), wm)
@@ -214,6 +214,8 @@ def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
         if not wi[WI_IN_CONTACT]:
             flags += 1
     wi[WI_IN_CONTACT] = 1 if contact else 0
+    if contact:
+        flags += 8
     mc(q.ctypes.data, wi[WI_QPOS], 24)
     mc(q.ctypes.data + 24, wi[WI_QVEL], 24)
     fpt, t = wf[WF_FPT], wi[WI_TICK]

@@ -200,6 +200,11 @@ class MazeWorld:
         return self._angles
 
     @property
+    def in_contact(self) -> bool:
+        """The robot touches a wall now (after the last step)."""
+        return self._in_contact
+
+    @property
     def collisions(self) -> list[int]:
         """Ticks at which a robot-wall contact began."""
         return list(self._collisions)
