@@ -59,23 +59,7 @@ def _clock(clk, buf):  # pragma: no cover
 @njit(cache=True, nogil=True)
 def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_every, near_m,
                  fns, R):  # fmt: skip  # pragma: no cover
-    (
-        wi,
-        wf,
-        local,
-        vec,
-        pnt,
-        dist,
-        gid,
-        groups,
-        lut,
-        odo,
-        wrng,
-        qbuf,
-        wib,
-        raw_scan,
-        raw_colour,
-    ) = R[0]
+    (wi, wf, local, grid, odo, wrng, qbuf, wib, raw_scan, raw_colour) = R[0]
     (
         fb,
         ib,
@@ -118,7 +102,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         fr_colour,
     ) = R[4]
     record_frames = fr_tick.size > 0
-    s1, s2, ray, mc, clk = fns
+    s1, s2, mc, clk = fns
     timing = tm.size > 0
     t0 = _clock(clk, tbuf) if timing else 0
     N, R_hist, P = im[H_N], im[H_R], im[H_NPOP]
@@ -130,9 +114,8 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         if cnt[C_SPIKES] + N > cap_sp or cnt[C_ROWS] >= table.shape[0]:
             return
         tick = cnt[C_TICK]
-        flags = world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
-                           odo, wrng, qbuf, wib, vw[0], vw[1], raw_scan, raw_colour,
-                           odometry)  # fmt: skip
+        flags = world_step(s1, s2, mc, wi, wf, local, grid, odo, wrng, qbuf, wib, vw[0], vw[1],
+                           raw_scan, raw_colour, odometry)  # fmt: skip
         if timing:
             t1 = _clock(clk, tbuf)
             tm[0] += t1 - t0

@@ -1,9 +1,10 @@
 """The MuJoCo world stepped from compiled code: :func:`world_step` is
 :meth:`MazeWorld.step <gridbot.world.mujoco_world.MazeWorld.step>` in numba.
 
-MuJoCo's own C functions (``mj_step2``, ``mj_step1``, ``mj_multiRay``) are called
-through ctypes function pointers handed to the compiled function as arguments (so the
-compiled code caches across processes), on the world's own ``mjModel`` / ``mjData``:
+MuJoCo's own C functions (``mj_step2``, ``mj_step1``) are called through ctypes
+function pointers handed to the compiled function as arguments (so the compiled code
+caches across processes), on the world's own ``mjModel`` / ``mjData``; the scan is the
+world's grid ray caster (:mod:`gridbot.world.raycast`), compiled into the same call:
 the same physics, scan and contacts as the Python path, bit for bit (tested). What numba
 cannot read from Python objects it reads from the ``mjData`` struct by address:
 ``ncon`` and the contact array, at offsets derived from the MuJoCo header layout and
@@ -27,12 +28,13 @@ from numba import njit
 
 from gridbot.constants import TICK_S
 from gridbot.errors import SimulationError
+from gridbot.world import raycast
 from gridbot.world.odometry import Chain, Gaussian, NoNoise, OdometryNoise, Systematic
 
 # int64 parameters and state of one world (``CompiledWorld.wi``)
 WI_M, WI_D, WI_QPOS, WI_QVEL, WI_CTRL, WI_NCON, WI_ARENA, WI_STRIDE = range(8)
-WI_BODY, WI_SUBSTEPS, WI_TICK, WI_IN_CONTACT, WI_CLIPS, WI_NRAY, WI_NODO = range(8, 15)
-WI_SIZE = 15
+WI_BODY, WI_SUBSTEPS, WI_TICK, WI_IN_CONTACT, WI_CLIPS, WI_NRAY, WI_NODO, WI_RAY = range(8, 16)
+WI_SIZE = 16
 # float64 parameters and state (``CompiledWorld.wf``)
 WF_MAX_V, WF_MAX_OMEGA, WF_SCAN_Z, WF_RANGE_MIN, WF_RANGE_MAX, WF_MAX_PEN, WF_FPT = range(7)
 WF_SIZE = 7
@@ -45,17 +47,15 @@ _VP = ctypes.c_void_p
 
 @functools.cache
 def functions() -> tuple:
-    """``(mj_step1, mj_step2, mj_multiRay, memcpy, clock_gettime)`` as ctypes function
-    pointers (the clock for the loop's optional per-part timing)."""
+    """``(mj_step1, mj_step2, memcpy, clock_gettime)`` as ctypes function pointers (the
+    clock for the loop's optional per-part timing)."""
     path = os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}")
     lib, libc = ctypes.CDLL(path), ctypes.CDLL(None)
     step = ctypes.CFUNCTYPE(None, _VP, _VP)
-    ray = ctypes.CFUNCTYPE(None, _VP, _VP, _VP, _VP, _VP, ctypes.c_ubyte, ctypes.c_int,
-                           _VP, _VP, _VP, ctypes.c_int, ctypes.c_double)  # fmt: skip
     copy = ctypes.CFUNCTYPE(_VP, _VP, _VP, ctypes.c_size_t)
     clock = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int, _VP)
-    return (step(("mj_step1", lib)), step(("mj_step2", lib)), ray(("mj_multiRay", lib)),
-            copy(("memcpy", libc)), clock(("clock_gettime", libc)))  # fmt: skip
+    return (step(("mj_step1", lib)), step(("mj_step2", lib)), copy(("memcpy", libc)),
+            clock(("clock_gettime", libc)))  # fmt: skip
 
 
 def _struct_offsets(data: mujoco.MjData) -> tuple[int, int]:
@@ -112,12 +112,7 @@ class CompiledWorld:
         self.scan = np.zeros(len(world.ray_angles))  # the camera's current frame
         self.colour = np.zeros(len(world.ray_angles), np.int64)
         self.local = np.ascontiguousarray(world._local)
-        self.vec = np.zeros((len(self.local), 3))
-        self.pnt = np.zeros(3)
-        self.dist = np.zeros(len(self.local))
-        self.geomid = np.zeros(len(self.local), np.int32)
-        self.groups = world._groups
-        self.lut = world._colour_lut
+        self.grid = world._raygrid.args()  # the scan's ray grid (world/raycast.py)
         self.odo = odometry_table(world.odometry_noise)
         wi[WI_NODO] = len(self.odo)
         self.qbuf = np.zeros(8)  # qpos (3), qvel (3), scratch
@@ -145,6 +140,7 @@ class CompiledWorld:
         wi[WI_TICK], wi[WI_IN_CONTACT], wi[WI_CLIPS] = w.tick, int(w._in_contact), w.clip_count
         self.wf[WF_MAX_PEN] = w.max_penetration
         self.rng = w.rng  # set_state and reset make a new generator
+        wi[WI_RAY] = w._ray_id
         self.scan[:], self.colour[:] = w._frame
 
     def push(self, onsets: np.ndarray) -> None:
@@ -158,12 +154,13 @@ class CompiledWorld:
         w.max_penetration = float(self.wf[WF_MAX_PEN])
         w._collisions.extend(int(t) for t in onsets)
         w._frame = (self.scan.copy(), self.colour.copy())
+        w._ray_id = int(wi[WI_RAY])
 
     def args(self) -> tuple:
-        """The arguments of :func:`world_step` after the function pointers."""
-        return (self.wi, self.wf, self.local, self.vec, self.pnt, self.dist, self.geomid,
-                self.groups, self.lut, self.odo, self.rng, self.qbuf, self.ibuf, self.scan,
-                self.colour)  # fmt: skip
+        """The arguments of :func:`world_step` after the function pointers: the first
+        eight, then (after the command) the frame arrays ``scan`` and ``colour``."""
+        return (self.wi, self.wf, self.local, self.grid, self.odo, self.rng, self.qbuf,
+                self.ibuf, self.scan, self.colour)  # fmt: skip
 
 
 def _contact_stride(world) -> int:
@@ -179,8 +176,8 @@ def _contact_stride(world) -> int:
 
 
 @njit(cache=True, nogil=True)
-def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut, odo, rng,
-               q, ib, v, omega, scan, colour, odometry):  # fmt: skip  # pragma: no cover
+def world_step(s1, s2, mc, wi, wf, local, grid, odo, rng, q, ib, v, omega, scan, colour,
+               odometry):  # fmt: skip  # pragma: no cover
     """One tick of :meth:`MazeWorld.step`: writes ``scan``, ``colour`` and ``odometry``
     (measured v, omega); returns ``1`` for a contact onset + ``2`` if the command was
     clipped + ``4`` if the camera delivered a new frame + ``8`` while touching a wall."""
@@ -220,7 +217,10 @@ def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
     mc(q.ctypes.data + 24, wi[WI_QVEL], 24)
     fpt, t = wf[WF_FPT], wi[WI_TICK]
     if math.floor(t * fpt + 1e-9) != math.floor((t - 1) * fpt + 1e-9):  # frame_due
-        _scan(ray, wi, wf, local, vec, pnt, dist, gid, groups, lut, q, scan, colour)
+        gp, ptr, idx, centre, au, av, half, col, stamp = grid
+        raycast.scan(q[0], q[1], q[2], local, wf[WF_RANGE_MIN], wf[WF_RANGE_MAX], wi[WI_RAY],
+                     gp, ptr, idx, centre, au, av, half, col, stamp, scan, colour)  # fmt: skip
+        wi[WI_RAY] += local.shape[0]
         flags += 4
     # odometry: the body's forward speed and yaw rate, through the noise model
     om = q[5]
@@ -236,27 +236,3 @@ def world_step(s1, s2, ray, mc, wi, wf, local, vec, pnt, dist, gid, groups, lut,
             om = odo[k, 2] * om + odo[k, 4]
     odometry[0], odometry[1] = vv, om
     return flags
-
-
-@njit(cache=True, nogil=True)
-def _scan(
-    ray, wi, wf, local, vec, pnt, dist, gid, groups, lut, q, scan, colour
-):  # pragma: no cover
-    """The depth scan of ``MazeWorld._scan``: the rays rotated with the heading, then
-    MuJoCo's ray caster, with LaserScan semantics."""
-    c, s = math.cos(q[2]), math.sin(q[2])
-    for i in range(local.shape[0]):
-        vec[i, 0] = local[i, 0] * c + local[i, 1] * (-s)
-        vec[i, 1] = local[i, 0] * s + local[i, 1] * c
-    pnt[0], pnt[1], pnt[2] = q[0], q[1], wf[WF_SCAN_Z]
-    rmin, rmax = wf[WF_RANGE_MIN], wf[WF_RANGE_MAX]
-    ray(wi[WI_M], wi[WI_D], pnt.ctypes.data, vec.ctypes.data, groups.ctypes.data, 1,
-        wi[WI_BODY], gid.ctypes.data, dist.ctypes.data, 0, local.shape[0], rmax)  # fmt: skip
-    for i in range(local.shape[0]):
-        g = gid[i]
-        if g < 0 or dist[i] > rmax:
-            scan[i], colour[i] = np.inf, -1
-        elif dist[i] < rmin:
-            scan[i], colour[i] = np.nan, -1
-        else:
-            scan[i], colour[i] = dist[i], lut[g]

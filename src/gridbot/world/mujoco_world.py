@@ -21,10 +21,12 @@ import numpy as np
 from gridbot.constants import TICK_S
 from gridbot.errors import SimulationError, WorldError
 from gridbot.seeding import derive
+from gridbot.world import raycast
 from gridbot.world.mjcf import GOAL_GROUP, WALL_GROUP, PhysicsOptions, build_mjcf
 from gridbot.world.model import Maze, Pose
 from gridbot.world.observation import Observation, ScanConfig, frame_due
 from gridbot.world.odometry import NoNoise, OdometryNoise
+from gridbot.world.raycast import RayGrid
 
 
 class MazeWorld:
@@ -74,6 +76,9 @@ class MazeWorld:
         self._geomid = np.zeros(n, dtype=np.int32)
         self._state_sig = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._renderers: dict[tuple[int, int], Any] = {}
+        mujoco.mj_forward(m, self.data)  # the static geoms' poses, for the ray grid
+        self._raygrid = RayGrid(m, self.data, self._groups, lut)
+        self._ray_id = 0  # rays cast so far (each ray marks the boxes it tested)
         self.reset()
 
     # -- running --------------------------------------------------------------------
@@ -152,14 +157,21 @@ class MazeWorld:
         return True
 
     def _scan(self) -> tuple[np.ndarray, np.ndarray]:
-        q = self.data.qpos
-        c, s = math.cos(q[2]), math.sin(q[2])
-        # elementwise, not a matmul: BLAS may fuse multiply-adds depending on the CPU, and
-        # the compiled world (world/compiled.py) must compute the same directions
-        loc, vec = self._local, self._vec
-        np.add(loc[:, 0] * c, loc[:, 1] * (-s), out=vec[:, 0])
-        np.add(loc[:, 0] * s, loc[:, 1] * c, out=vec[:, 1])
-        return self._cast(q[0], q[1], vec)
+        q, cfg, n = self.data.qpos, self.scan_config, len(self._local)
+        out, colour = np.empty(n), np.empty(n, np.int64)
+        raycast.scan(q[0], q[1], q[2], self._local, cfg.range_min, cfg.range_max,
+                     self._ray_id, *self._raygrid.args(), out, colour)  # fmt: skip
+        self._ray_id += n
+        return out, colour
+
+    def scan_mujoco(self, angles: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The scan by MuJoCo's own ``mj_multiRay`` (the reference the grid caster is
+        tested against), along ``angles`` (default: the scan's rays)."""
+        a = self._angles if angles is None else np.asarray(angles, dtype=float).reshape(-1)
+        a = a + self.data.qpos[2]
+        vec = np.zeros((len(a), 3))
+        vec[:, 0], vec[:, 1] = np.cos(a), np.sin(a)
+        return self._cast(self.data.qpos[0], self.data.qpos[1], vec)
 
     def _cast(self, x: float, y: float, vec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cfg = self.scan_config
@@ -184,9 +196,15 @@ class MazeWorld:
         """Scan and colour along arbitrary ``angles`` (rad, relative to the heading) from
         the current pose, with the same semantics as :attr:`Observation.scan`."""
         a = np.asarray(angles, dtype=float).reshape(-1) + self.data.qpos[2]
-        vec = np.zeros((len(a), 3))
-        vec[:, 0], vec[:, 1] = np.cos(a), np.sin(a)
-        return self._cast(self.data.qpos[0], self.data.qpos[1], vec)
+        dirs = np.stack([np.cos(a), np.sin(a)], axis=1)
+        cfg = self.scan_config
+        out, colour = np.empty(len(a)), np.empty(len(a), np.int64)
+        x, y = self.data.qpos[0], self.data.qpos[1]
+        grid = self._raygrid.args()
+        raycast.cast_dirs(x, y, dirs, cfg.range_min, cfg.range_max, self._ray_id, *grid, out,
+                          colour)  # fmt: skip
+        self._ray_id += len(a)
+        return out, colour
 
     # -- ground truth and bookkeeping --------------------------------------------------
     def true_pose(self) -> np.ndarray:
