@@ -155,6 +155,19 @@ class BenchDriver:
             out["pc"] = pc
         return out
 
+    def arrays(self, start: int = 0, n: int | None = None) -> dict:
+        """Ticks ``start .. start + n - 1`` of :meth:`inputs` as ``(ticks, size)`` arrays, for
+        :meth:`Simulator.run_inputs` (the sparse recruitment drive as a scipy CSR matrix)."""
+        import scipy.sparse as sp
+
+        n = self.n - start if n is None else n
+        sl = slice(start, start + n)
+        rows = [t - start for t in self.recruit if start <= t < start + n]
+        cols = [self.recruit[t + start] for t in rows]
+        pc = sp.csr_array((np.full(len(rows), 100.0), (rows, cols)), shape=(n, N_PC))
+        return {"speed": self.speed[sl, None], "rot": self.rot[sl], "sbc": self.sbc[sl],
+                "gdc": self.gdc[sl], "sdc": self.sdc[sl], "pc": pc}  # fmt: skip
+
 
 def seed_bumps(sim) -> None:
     """Start one HDC bump (5 cells) and one disc bump (5 cells) per GC torus, as if they

@@ -59,6 +59,17 @@ class _SpikeBuffer:
         self.indices[self.n : self.n + k] = idx
         self.n += k
 
+    def extend(self, ticks: np.ndarray, idx: np.ndarray) -> None:
+        """Append many ticks' spikes at once (``ticks`` ascending, after those held)."""
+        k = idx.size
+        if self.n + k > self.ticks.size:
+            cap = max(2 * self.ticks.size, self.n + k)
+            self.ticks = np.resize(self.ticks, cap)
+            self.indices = np.resize(self.indices, cap)
+        self.ticks[self.n : self.n + k] = ticks
+        self.indices[self.n : self.n + k] = idx
+        self.n += k
+
     def record(self) -> SpikeRecord:
         return SpikeRecord(self.ticks[: self.n].copy(), self.indices[: self.n].copy(), self.size)
 
@@ -184,6 +195,19 @@ class Simulator:
         """``n_ticks`` steps with the same ``inputs`` every tick."""
         for _ in range(int(n_ticks)):
             self.step(inputs)
+
+    def run_inputs(self, inputs: dict[str, np.ndarray], n_ticks: int | None = None) -> SpikeRecord:
+        """Run one tick per row of ``inputs`` (each ``(ticks, size)``, or ``(ticks,)`` for one
+        current per tick, dense or scipy sparse) in one call; ``n_ticks`` is needed only
+        when ``inputs`` is empty. The same as calling :meth:`step` with each row (spikes,
+        state, probes, noise draws), but on the numba backend the ticks run in one
+        compiled loop (:mod:`gridbot.engine.open_loop`; a network with sampled probes is
+        stepped from Python). Currents written into ``built.ext`` by hand are cleared
+        first. Returns every spike of the run: ticks and neuron indices in ``Built``
+        order (``built.pop_slices``)."""
+        from gridbot.engine.open_loop import run_inputs
+
+        return run_inputs(self, inputs, n_ticks)
 
     def _record(self) -> None:
         t = self.tick
