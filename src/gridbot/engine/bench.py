@@ -25,6 +25,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     parser.add_argument("--chunk", type=int, default=500, help="ticks per timed chunk")
     parser.add_argument("--seed", type=int, default=0, help="input seed")
+    parser.add_argument(
+        "--vs", choices=["brian2"], default=None,
+        help="side by side with Brian2 on the same network and inputs (needs the test "
+        "extra and a C++ compiler; --ticks open-loop ticks, default 20000)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--stepped-ticks", type=int, default=1000,
+        help="with --vs brian2: ticks of the closed loop stepped from Python (default: "
+        "%(default)s)",
+    )  # fmt: skip
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="with --vs brian2: open-loop runs per simulator (median)")  # fmt: skip
+    parser.add_argument("--brian2-runtime", choices=["numpy", "cython"], default="numpy",
+                        help="with --vs brian2: Brian2 target of the stepped loop")  # fmt: skip
+    parser.add_argument("--brian2-fast-math", action="store_true",
+                        help="with --vs brian2: Brian2's default -ffast-math (spikes may "
+                        "then differ)")  # fmt: skip
 
 
 def _census(sim) -> dict[str, int]:
@@ -122,7 +139,13 @@ def run(n_ticks: int = 20_000, chunk: int = 500, seed: int = 0) -> dict:
 
 
 def main(args: argparse.Namespace) -> int:
-    res = run(args.ticks, args.chunk, args.seed)
+    if args.vs == "brian2":
+        from gridbot.engine.bench_brian2 import run as run_vs
+
+        res = run_vs(args.ticks, args.stepped_ticks, args.seed, args.repeats,
+                     args.brian2_runtime, args.brian2_fast_math)  # fmt: skip
+    else:
+        res = run(args.ticks, args.chunk, args.seed)
     if args.json:
         print(json.dumps(res))
     else:
