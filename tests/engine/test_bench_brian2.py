@@ -1,9 +1,11 @@
 """``gridbot bench engine --vs brian2``: the benchmark network in Brian2 gives our spikes.
 
-The comparison runs end to end on a short run. Brian2's open loop uses the numpy runtime
-target here instead of cpp_standalone: a standalone build of this network compiles ~250
-C++ files, minutes on the project machine (measured in ``docs/performance.md``); the
-network, the schedule, the inputs and the worker subprocess are the same.
+The comparison runs end to end on a short run. Brian2 uses its numpy runtime target
+here, for the open loop instead of cpp_standalone and for the stepped loop instead of
+cython (the command's defaults): a standalone build of this network compiles ~250 C++
+files and a cold cython cache ~230 extension modules, each many minutes on the project
+machine (measured in ``docs/performance.md``). The network, the schedule, the inputs,
+the worker subprocess and the JSON are the same.
 """
 
 from __future__ import annotations
@@ -37,7 +39,9 @@ MODE_FIELDS = {
 def test_vs_brian2_short_run_agrees_and_reports_every_field():
     from gridbot.engine import bench_brian2
 
-    res = bench_brian2.run(n_ticks=60, stepped_ticks=30, repeats=1, open_target="numpy")
+    res = bench_brian2.run(
+        n_ticks=60, stepped_ticks=30, repeats=1, open_target="numpy", runtime="numpy"
+    )
     assert res.keys() >= FIELDS, FIELDS - res.keys()
     for mode in ("open_loop", "stepped"):
         assert res[mode].keys() >= MODE_FIELDS, (mode, MODE_FIELDS - res[mode].keys())

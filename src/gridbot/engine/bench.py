@@ -37,8 +37,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     parser.add_argument("--repeats", type=int, default=3,
                         help="with --vs brian2: open-loop runs per simulator (median)")  # fmt: skip
-    parser.add_argument("--brian2-runtime", choices=["numpy", "cython"], default="numpy",
-                        help="with --vs brian2: Brian2 target of the stepped loop")  # fmt: skip
+    parser.add_argument("--brian2-runtime", choices=["numpy", "cython"], default="cython",
+                        help="with --vs brian2: Brian2 runtime target of the stepped loop "
+                        "(cython: faster, but its first run compiles ~230 extension "
+                        "modules into ~/.cython/brian_extensions, ~20 min here)")  # fmt: skip
+    parser.add_argument("--brian2-profile", action="store_true",
+                        help="with --vs brian2: Brian2's time per kind of code object in the "
+                        "open loop (its clock calls slow that run)")  # fmt: skip
     parser.add_argument("--brian2-fast-math", action="store_true",
                         help="with --vs brian2: Brian2's default -ffast-math (spikes may "
                         "then differ)")  # fmt: skip
@@ -143,7 +148,8 @@ def main(args: argparse.Namespace) -> int:
         from gridbot.engine.bench_brian2 import run as run_vs
 
         res = run_vs(args.ticks, args.stepped_ticks, args.seed, args.repeats,
-                     args.brian2_runtime, args.brian2_fast_math)  # fmt: skip
+                     args.brian2_runtime, args.brian2_fast_math,
+                     profile=args.brian2_profile)  # fmt: skip
     else:
         res = run(args.ticks, args.chunk, args.seed)
     if args.json:

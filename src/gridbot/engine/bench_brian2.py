@@ -60,14 +60,15 @@ def _setup(n_ticks: int, seed: int):
 
 # ---- Brian2 open loop (cpp_standalone), in a subprocess ------------------------------------
 def _open_loop_worker(out: Path, n_ticks: int, seed: int, repeats: int, fast_math: bool,
-                      target: str) -> None:  # fmt: skip
+                      target: str, profile: bool = False) -> None:  # fmt: skip
     """Build and run the Brian2 network, inputs as TimedArrays, the whole run in one
     ``Network.run``; write the spikes, final plastic weights and times to ``out``.
 
     ``cpp_standalone``: built in ``out``/build, then the binary is run ``repeats`` times
     (its run loop's CPU time is Brian2's own measurement). A runtime target (``numpy``,
     for the tests: no compilation) runs one tick first (code generation) and then the
-    rest, timed with ``process_time``."""
+    rest, timed with ``process_time``. ``profile``: Brian2's per-code-object times (its
+    clock calls around every object perturb the run times)."""
     import brian2 as b2
 
     from gridbot.engine.brian2_net import to_brian2
@@ -84,7 +85,7 @@ def _open_loop_worker(out: Path, n_ticks: int, seed: int, repeats: int, fast_mat
     loop_s, wall_s = [], []
     t0 = time.perf_counter()
     if target == "cpp_standalone":
-        bn.net.run(n_ticks * dt, namespace={})
+        bn.net.run(n_ticks * dt, namespace={}, profile=profile)
         b2.device.build(directory=build, compile=True, run=False, with_output=False)
         build_s = time.perf_counter() - t0
         for _ in range(repeats):
@@ -102,18 +103,37 @@ def _open_loop_worker(out: Path, n_ticks: int, seed: int, repeats: int, fast_mat
     t, i = bn.spikes()
     w = {k: bn.weights(k, sim.weights(k).shape) for k in bn.plastic}
     np.savez(out / "result.npz", t=t, i=i, **{f"w_{k}": v for k, v in w.items()})
-    info = {"build_s": build_s, "loop_cpu_s": loop_s, "binary_wall_s": wall_s,
+    prof = _profile_by_kind(bn.net.profiling_info) if profile else None
+    info = {"profile": prof, "build_s": build_s, "loop_cpu_s": loop_s, "binary_wall_s": wall_s,
             "ticks_timed": n_ticks if target == "cpp_standalone" else n_ticks - 1,
             "synapses": bn.synapses, "flags": flags}  # fmt: skip
     (out / "result.json").write_text(json.dumps(info))
 
 
+def _profile_by_kind(info) -> dict[str, float]:
+    """Brian2's per-code-object times summed by what the objects do (seconds)."""
+    kinds = {"tree terms (term = (a_w*xa)*(b_w*xb))": "_term_", "summed variables":
+             "_summed_variable_", "on_pre / on_post pathways": ("_pre_", "_post_"),
+             "LIF steps": "_lif_", "thresholds": "_thresholder_", "resets": "_resetter_",
+             "traces": ("_traces_", "_delayed_"), "accumulators": "_start_",
+             "spike monitors": "m_"}  # fmt: skip
+    out = dict.fromkeys(kinds, 0.0)
+    out["other"] = 0.0
+    for name, t in info:
+        key = next((k for k, pat in kinds.items()
+                    if any(p in name or name.startswith(p) for p in np.atleast_1d(pat))),
+                   "other")  # fmt: skip
+        out[key] += float(t)
+    return {k: round(v, 4) for k, v in out.items()}
+
+
 def brian2_open_loop(n_ticks: int, seed: int, repeats: int = 3, fast_math: bool = False,
-                     target: str = "cpp_standalone"):  # fmt: skip
+                     target: str = "cpp_standalone", profile: bool = False):  # fmt: skip
     """Run :func:`_open_loop_worker` in a fresh Python process in a temporary directory."""
     with tempfile.TemporaryDirectory(prefix="gridbot-brian2-") as tmp:
         cmd = [sys.executable, "-m", "gridbot.engine.bench_brian2", "--worker", tmp,
-               str(n_ticks), str(seed), str(repeats), str(int(fast_math)), target]  # fmt: skip
+               str(n_ticks), str(seed), str(repeats), str(int(fast_math)), target,
+               str(int(profile))]  # fmt: skip
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ))
         total = time.perf_counter() - t0
@@ -247,8 +267,8 @@ def _census(sim) -> dict:
 
 
 def run(n_ticks: int = 20_000, stepped_ticks: int = 1000, seed: int = 0, repeats: int = 3,
-        runtime: str = "numpy", fast_math: bool = False,
-        open_target: str = "cpp_standalone") -> dict:  # fmt: skip
+        runtime: str = "cython", fast_math: bool = False,
+        open_target: str = "cpp_standalone", profile: bool = False) -> dict:  # fmt: skip
     """Both ways of running, both simulators; returns the JSON-ready result.
     ``open_target`` other than cpp_standalone (a runtime target) is for the tests."""
     import brian2
@@ -258,7 +278,7 @@ def run(n_ticks: int = 20_000, stepped_ticks: int = 1000, seed: int = 0, repeats
 
     ours = ours_open_loop(n_ticks, seed, repeats)
     sim = ours.pop("sim")
-    info, b2res = brian2_open_loop(n_ticks, seed, repeats, fast_math, open_target)
+    info, b2res = brian2_open_loop(n_ticks, seed, repeats, fast_math, open_target, profile)
     b2w = {k[2:]: v for k, v in b2res.items() if k.startswith("w_")}
     open_agree = agreement(ours["t"], ours["i"], b2res["t"], b2res["i"], ours["w"], b2w)
     ours_rate = n_ticks / float(np.median(ours["cpu_s"]))
@@ -283,6 +303,7 @@ def run(n_ticks: int = 20_000, stepped_ticks: int = 1000, seed: int = 0, repeats
         "brian2_build_s": round(info["build_s"], 2),  # code generation + compilation
         "brian2_subprocess_s": round(info["subprocess_s"], 2),
         "brian2_compile_flags": " ".join(info["flags"]),
+        **({"brian2_profile_s": info["profile"]} if profile else {}),
         **open_agree,
     }
     stepped = {
@@ -331,9 +352,10 @@ def run(n_ticks: int = 20_000, stepped_ticks: int = 1000, seed: int = 0, repeats
 
 
 if __name__ == "__main__":  # the open-loop worker (a fresh process per build)
-    if len(sys.argv) == 8 and sys.argv[1] == "--worker":
+    if len(sys.argv) == 9 and sys.argv[1] == "--worker":
         _open_loop_worker(Path(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]),
-                          int(sys.argv[5]), bool(int(sys.argv[6])), sys.argv[7])  # fmt: skip
+                          int(sys.argv[5]), bool(int(sys.argv[6])), sys.argv[7],
+                          bool(int(sys.argv[8])))  # fmt: skip
     else:
         sys.exit("usage: python -m gridbot.engine.bench_brian2 --worker DIR TICKS SEED "
-                 "REPEATS FAST_MATH TARGET")  # fmt: skip
+                 "REPEATS FAST_MATH TARGET PROFILE")  # fmt: skip
