@@ -29,7 +29,7 @@ def test_unknown_key_suggests_close_name():
         ({"head_direction": {"n_cells": 350}}, r"must divide 360"),
         ({"sensory": {"band_edges": [0.1, 0.5, 0.3]}}, r"must increase strictly"),
         ({"dt": 0.02}, r"ConnectomeConfig.dt: the tick is fixed at 0.01 s \(got 0.02\)"),
-        ({"sensory": {"fov_deg": 200}}, r"SensoryConfig.fov_deg: must be below 180 degrees"),
+        ({"sensory": {"fov_deg": 361}}, r"SensoryConfig.fov_deg: must be at most 360 degrees"),
         ({"place": {"pc0_fraction": 1.5}}, r"pc0_fraction: must be <= 1"),
     ],
 )

@@ -14,7 +14,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from gridbot.constants import MAX_FOV_DEG, TICK_S
+from gridbot.constants import MAX_SENSORY_FOV_DEG, TICK_S
 from gridbot.errors import ConfigTypeError, ValidationError, check_keys
 
 
@@ -126,19 +126,24 @@ class GridConfig(_Section):
 
 @dataclass(frozen=True)
 class SensoryConfig(_Section):
-    """SBC: 1-degree angle-offset bins over the field of view x distance bands."""
+    """SBC: 1-degree angle-offset bins over the field of view x distance bands.
 
-    #: the camera's field of view; the closed loop's depth scan covers exactly this
-    #: (one definition: ``experiment.agent.scan_for`` builds the world's scan from it)
+    The offsets run from ``-half_fov`` to ``+half_fov`` degrees; a full circle (``fov_deg``
+    360, a lidar) has the 360 offsets -180 ... 179 (+180 would be the same ray as -180).
+    """
+
+    #: the sensor's field of view: the closed loop's depth camera covers exactly this
+    #: (``experiment.agent.scan_for`` builds the world's scan from it; the camera needs
+    #: less than ``constants.MAX_FOV_DEG``); up to 360 for a lidar (``gridbot map``)
     fov_deg: float = 58.0
     band_edges: tuple[float, ...] = (0.1, 0.35, 0.7, 1.5, 4.0)
     _checks = (("fov_deg", {"low": 2}),)
 
     def _extra(self) -> None:
-        if not self.fov_deg < MAX_FOV_DEG:
+        if not self.fov_deg <= MAX_SENSORY_FOV_DEG:
             raise ValidationError(
-                f"SensoryConfig.fov_deg: must be below {MAX_FOV_DEG:g} degrees, the widest "
-                f"camera the world's scan models (got {self.fov_deg!r})"
+                f"SensoryConfig.fov_deg: must be at most {MAX_SENSORY_FOV_DEG:g} degrees, a "
+                f"full circle (got {self.fov_deg!r})"
             )
         e = self.band_edges
         if not isinstance(e, tuple) or len(e) < 2:
@@ -157,12 +162,42 @@ class SensoryConfig(_Section):
         return int(math.floor(self.fov_deg / 2))
 
     @property
+    def full_circle(self) -> bool:
+        """The offsets go all the way round (``fov_deg`` 360)."""
+        return 2 * self.half_fov >= 360
+
+    @property
+    def offset_min(self) -> int:
+        """The first SBC offset (degrees, CCW positive from the heading)."""
+        return -self.half_fov
+
+    @property
+    def offset_max(self) -> int:
+        """The last SBC offset (179 for a full circle, where +180 is -180)."""
+        return 179 if self.full_circle else self.half_fov
+
+    @property
+    def offsets_deg(self):
+        """The SBC angle offsets, ascending (integer degrees)."""
+        import numpy as np
+
+        return np.arange(self.offset_min, self.offset_max + 1)
+
+    @property
     def n_offsets(self) -> int:
-        return 2 * self.half_fov + 1
+        return self.offset_max - self.offset_min + 1
 
     @property
     def n_bands(self) -> int:
         return len(self.band_edges) - 1
+
+    def wrap_offsets(self, offsets):
+        """Integer offsets into ``[offset_min, offset_max]`` round the circle (a full
+        circle only; a partial field of view keeps them as they are)."""
+        import numpy as np
+
+        off = np.asarray(offsets, dtype=np.int64)
+        return (off - self.offset_min) % 360 + self.offset_min if self.full_circle else off
 
 
 @dataclass(frozen=True)

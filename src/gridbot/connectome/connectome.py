@@ -84,7 +84,7 @@ class Connectome:
         self.n_side = cfg.grid.n_side
         self.disc = disc_offsets(cfg.grid.bump_radius)
         s = cfg.sensory
-        self.sbc_offsets_deg = np.arange(-s.half_fov, s.half_fov + 1)
+        self.sbc_offsets_deg = s.offsets_deg
         self.sbc_bands = np.array(s.band_edges)
         self.bc_deg = np.arange(cfg.border.n_directions) * 360.0 / cfg.border.n_directions
         self.sdc_deg = np.arange(cfg.step.n_directions) * 360.0 / cfg.step.n_directions

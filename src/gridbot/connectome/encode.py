@@ -45,19 +45,22 @@ class Encoder:
     """Observation -> input currents for ``connectome`` (see the module docstring).
 
     ``ray_angles_deg``: angle of each ray (CCW positive, relative to heading); default
-    ``n_rays`` rays evenly from ``-fov/2`` to ``+fov/2``.
+    ``n_rays`` rays evenly from ``-fov/2`` to ``+fov/2`` (a full circle: from -180°, one
+    every ``360 / n_rays`` degrees, so no ray is counted twice).
     """
 
     def __init__(self, connectome: Connectome, n_rays: int = 64, ray_angles_deg=None) -> None:
         self.conn = connectome
         cfg = connectome.config
         s = cfg.sensory
-        if ray_angles_deg is None:
+        if ray_angles_deg is None and s.full_circle:
+            ray_angles_deg = np.arange(n_rays) * (360.0 / n_rays) - 180.0
+        elif ray_angles_deg is None:
             ray_angles_deg = np.linspace(-s.fov_deg / 2, s.fov_deg / 2, n_rays)
         self.ray_angles_deg = np.asarray(ray_angles_deg, dtype=float)
-        off = np.rint(self.ray_angles_deg).astype(np.int64)
-        self._offset = np.clip(off, -s.half_fov, s.half_fov) + s.half_fov
-        self._in_fov = np.abs(off) <= s.half_fov
+        off = s.wrap_offsets(np.rint(self.ray_angles_deg))  # a full circle: -180 ... 179
+        self._offset = np.clip(off, s.offset_min, s.offset_max) - s.offset_min
+        self._in_fov = (off >= s.offset_min) & (off <= s.offset_max)
         self._edges = np.asarray(s.band_edges, dtype=float)
         self._search = self._edges.copy()  # range_max itself belongs to the last band
         self._search[-1] = np.nextafter(self._edges[-1], np.inf)

@@ -25,7 +25,7 @@ def add_goal(net: Network, cfg: ConnectomeConfig) -> list[str]:
     n = g.n_colours
     net.add(threshold_unit("gdc", n, dt, input_port=True))
     net.add(threshold_unit("goal_vis", n, dt))
-    offs = np.arange(-s.half_fov, s.half_fov + 1)
+    offs = s.offsets_deg
     a_idx = np.tile(np.arange(n), (offs.size, 1))
     net.add(Multiply("goal_from_gdc", "goal_vis", "gdc", a_idx, "sbc", sbc_index(0, offs, cfg)))
     net.add(threshold_unit("goalc", n, dt, threshold=g.threshold))

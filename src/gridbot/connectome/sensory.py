@@ -1,8 +1,9 @@
 """Sensory border cells (SBC), allocentric border cells (ABC) and border cells (BC).
 
 - ``sbc`` (n_bands x n_offsets, band-major): egocentric; cell ``band*n_offsets + o`` fires
-  when a scan point lies at angle offset ``o - half_fov`` degrees (1-degree bins,
-  ``[a-0.5, a+0.5)``) in distance band ``band``. Input port (see ``encode``).
+  when a scan point lies at angle offset ``o + offset_min`` degrees (1-degree bins,
+  ``[a-0.5, a+0.5)``; ``offset_min = -half_fov``) in distance band ``band``. Input port
+  (see ``encode``).
 - ``abc`` (360): ``ABC[k] = sum_h HDC[h] (d0) x SBC_near[k - h] (d0)``: one multiplicative
   tree per head direction (eq. 4 with the shared synapse B = HDC[h], A = the near SBC at
   offset ``k - h``, absent outside the field of view).
@@ -34,7 +35,7 @@ RECALL_HOLD = 40.0
 def sbc_index(band, offset_deg, cfg: ConnectomeConfig):
     """Flat SBC index of (band, integer offset in degrees)."""
     s = cfg.sensory
-    return np.asarray(band) * s.n_offsets + np.asarray(offset_deg) + s.half_fov
+    return np.asarray(band) * s.n_offsets + np.asarray(offset_deg) - s.offset_min
 
 
 def sector_members(n_fine: int, n_sectors: int, width: float | None = None) -> np.ndarray:
@@ -57,9 +58,9 @@ def add_sensory(net: Network, cfg: ConnectomeConfig) -> list[str]:
     deg = 360.0 / n_hd
     h = np.arange(n_hd)[:, None]
     k = np.arange(n_hd)[None, :]
-    off = np.rint(circular_diff(k * deg, h * deg)).astype(np.int64)  # (tree h, post k)
-    inside = np.abs(off) <= s.half_fov
-    a_idx = np.where(inside, sbc_index(0, np.clip(off, -s.half_fov, s.half_fov), cfg), -1)
+    off = s.wrap_offsets(np.rint(circular_diff(k * deg, h * deg)))  # (tree h, post k)
+    inside = (off >= s.offset_min) & (off <= s.offset_max)
+    a_idx = np.where(inside, sbc_index(0, np.clip(off, s.offset_min, s.offset_max), cfg), -1)
     net.add(Multiply("abc_from_sbc", "abc", "sbc", a_idx, "hdc", np.arange(n_hd)))
     b = cfg.border
     net.add(threshold_unit("bcv", b.n_directions, dt))

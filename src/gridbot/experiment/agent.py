@@ -34,18 +34,18 @@ class Agent:
     """World stack + brain of one run (``seed`` is the run seed)."""
 
     def __init__(self, maze: Any, protocol: Protocol, seed: int, connectome_config: Any = None):
+        from gridbot.connectome import ConnectomeConfig
         from gridbot.world import MazeWorld
 
         self.maze = maze
         self.protocol = protocol
+        fov = (connectome_config or ConnectomeConfig()).sensory.fov_deg
+        scan = scan_for(fov, protocol.camera_hz)  # first: a field of view it cannot produce
         self.conn = Connectome(connectome_config)
         cfg = self.conn.config
         maze.check_extent(self.conn.unique_range())  # the grid code must be unique over it
         self.base = MazeWorld(
-            maze,
-            seed=derive_int(seed, "world"),
-            odometry=protocol.odometry.model(),
-            scan=scan_for(cfg.sensory.fov_deg, protocol.camera_hz),
+            maze, seed=derive_int(seed, "world"), odometry=protocol.odometry.model(), scan=scan
         )
         self.world, self._faults = build_fault_stack(
             self.base, protocol, derive_int(seed, "faults")
@@ -137,9 +137,21 @@ def build_fault_stack(base: Any, protocol: Protocol, seed: int) -> tuple[Any, di
 def scan_for(fov_deg: float, rate_hz: float = 100.0) -> ScanConfig:
     """The camera scan for the connectome's field of view (one source of truth): the
     default 64 rays up to 64°, one ray per degree beyond, so every 1° SBC offset of a
-    wider view still gets a ray; ``rate_hz`` frames per second."""
+    wider view still gets a ray; ``rate_hz`` frames per second. The world's depth camera
+    cannot see behind itself: a field of view of ``MAX_FOV_DEG`` (180°) or more, which
+    the connectome takes from a lidar (``gridbot map``), is refused here, naming the field.
+    """
+    from gridbot.constants import MAX_FOV_DEG
+    from gridbot.errors import ValidationError
     from gridbot.world import ScanConfig
 
+    if not fov_deg < MAX_FOV_DEG:
+        raise ValidationError(
+            f"connectome.sensory.fov_deg = {fov_deg:g}: the closed loop's depth camera covers "
+            f"less than {MAX_FOV_DEG:g} degrees, so `gridbot run` cannot give the connectome "
+            f"this field of view; use a fov_deg below {MAX_FOV_DEG:g} (58 by default), or "
+            f"replay a lidar bag with `gridbot map BAG` for wider ones"
+        )
     n = ScanConfig().n_rays
     return ScanConfig(fov_deg=float(fov_deg), n_rays=max(n, int(math.ceil(fov_deg)) + 1),
                       rate_hz=float(rate_hz))  # fmt: skip

@@ -172,6 +172,7 @@ def validate(doc: dict, where: str) -> dict:
     """Build the protocol, the connectome and every stage's strategy from ``doc`` (any
     error is re-raised naming ``where``); returns ``doc`` normalised by the round trip."""
     from gridbot.connectome.config import ConnectomeConfig
+    from gridbot.experiment.agent import scan_for
     from gridbot.experiment.decision import make_strategy
     from gridbot.experiment.protocol import Protocol
 
@@ -179,6 +180,7 @@ def validate(doc: dict, where: str) -> dict:
         protocol = Protocol.from_dict(doc["protocol"], where="protocol")
         cc = doc["connectome"]
         config = ConnectomeConfig.from_dict(cc) if cc is not None else ConnectomeConfig()
+        scan_for(config.sensory.fov_deg, protocol.camera_hz)  # a camera the world can make
         for s in protocol.stages:  # the strategy's parameters, as the run checks them
             make_strategy(
                 s.strategy,

@@ -1,0 +1,89 @@
+"""The sensory layer up to a 360° lidar (``gridbot map``), the camera's limit in the
+closed loop, and the default connectome unchanged by either."""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+import pytest
+
+from gridbot.connectome import Connectome, ConnectomeConfig
+from gridbot.errors import ValidationError
+
+#: sha256 of the default connectome's built arrays, computed on the commit before the
+#: sensory layer took fields of view of 180° and more (ae40af0): the default network must
+#: stay byte for byte what it was
+DEFAULT_NETWORK_SHA256 = "23ad9983dd7b0220e5a8930d41874f23d9c6668ffa8a5c75016c20b375e1fbff"
+
+
+def network_digest(conn: Connectome) -> str:
+    from gridbot.engine.build import build
+
+    b = build(conn.network)
+    h = hashlib.sha256()
+    for name in ("fbuf", "ibuf", "bbuf", "imeta", "fmeta"):
+        a = np.ascontiguousarray(getattr(b, name))
+        h.update(name.encode())
+        h.update(str(a.dtype).encode())
+        h.update(a.tobytes())
+    h.update(repr(b.order).encode())
+    h.update(repr({k: (s.start, s.stop) for k, s in b.pop_slices.items()}).encode())
+    return h.hexdigest()
+
+
+def test_the_default_connectome_is_unchanged():
+    conn = Connectome()
+    assert sum(p.size for p in conn.network.populations.values()) == 2552
+    assert conn.config.sensory.n_offsets == 59 and not conn.config.sensory.full_circle
+    assert network_digest(conn) == DEFAULT_NETWORK_SHA256
+
+
+def _conn(fov: float) -> Connectome:
+    return Connectome(ConnectomeConfig.from_dict({"sensory": {"fov_deg": fov}}))
+
+
+def test_a_full_circle_has_360_offsets_without_the_duplicate_ray():
+    conn = _conn(360.0)
+    s = conn.config.sensory
+    assert s.full_circle and s.n_offsets == 360
+    assert conn.sbc_offsets_deg[0] == -180 and conn.sbc_offsets_deg[-1] == 179
+    assert conn.network.populations["sbc"].size == 360 * s.n_bands
+    # every ABC tree (one per head direction) reads each near SBC exactly once
+    m = conn.network.multiplies["abc_from_sbc"]
+    a = np.asarray(m.a_index)
+    assert (a >= 0).all()
+    assert all(np.unique(a[h]).size == 360 for h in range(a.shape[0]))
+    # a ray at +180 is the ray at -180: the same SBC, and no ray falls outside
+    from gridbot.connectome.encode import Encoder
+
+    enc = Encoder(conn, ray_angles_deg=np.array([-180.0, -90.0, 0.0, 179.4, 180.0]))
+    out = enc.scan(np.full(5, 0.2))  # band 0
+    assert enc._in_fov.all()
+    assert sorted(np.flatnonzero(out)) == [0, 90, 180, 359]
+    default = Encoder(conn, n_rays=720)  # the default rays of a full circle do not repeat
+    assert np.unique(np.rint(default.ray_angles_deg) % 360).size == 360
+
+
+@pytest.mark.parametrize("fov", [200.0, 270.0, 359.0])
+def test_wide_partial_fields_of_view_build(fov):
+    conn = _conn(fov)
+    s = conn.config.sensory
+    assert s.n_offsets == 2 * int(fov // 2) + 1 and not s.full_circle
+    a = np.asarray(conn.network.multiplies["abc_from_sbc"].a_index)
+    assert ((a >= 0).sum(axis=1) == s.n_offsets).all()  # each tree sees the whole view
+
+
+def test_fov_beyond_a_circle_is_refused():
+    with pytest.raises(ValidationError, match=r"SensoryConfig.fov_deg: must be at most 360"):
+        ConnectomeConfig.from_dict({"sensory": {"fov_deg": 400}})
+
+
+def test_the_closed_loop_refuses_a_view_its_camera_cannot_make():
+    from gridbot.experiment.agent import Agent
+    from gridbot.experiment.protocol import Protocol
+    from gridbot.world import Maze
+
+    cfg = ConnectomeConfig.from_dict({"sensory": {"fov_deg": 270}})
+    with pytest.raises(ValidationError, match=r"connectome.sensory.fov_deg = 270: .*below 180"):
+        Agent(Maze.default(), Protocol.quick(), 1, cfg)
