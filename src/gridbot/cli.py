@@ -24,7 +24,8 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("census", None): ("gridbot.connectome.census", "neurons and synapses per layer"),
     ("world", "show"): ("gridbot.world.cli", "draw a world from above (and a camera view)"),
     ("demo", None): ("gridbot.plots.demo", "a short engine demo that writes a spike raster"),
-    ("export", None): ("gridbot.export.cli", "a finished run as NWB (spikes, pose) or NIR (graph)"),
+    ("export", None): ("gridbot.export.cli", "a finished run as NWB, NIR, MCAP or a rosbag2"),
+    ("map", None): ("gridbot.export.bagmap", "the connectome open loop on a ROS bag's scans"),
 }
 
 GROUP_HELP = {"bench": "benchmarks (print JSON)", "world": "inspect worlds"}

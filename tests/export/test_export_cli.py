@@ -15,7 +15,7 @@ def test_export_is_a_command_with_one_flag_per_format():
 
     args = build_parser().parse_args(["export", "RUN", "--nwb", "a.nwb", "--nir", "b.nir"])
     assert args._module == "gridbot.export.cli" and (args.nwb, args.nir) == ("a.nwb", "b.nir")
-    assert set(FORMATS) == {"nwb", "nir"}
+    assert set(FORMATS) == {"nwb", "nir", "mcap", "rosbag2"}
 
 
 def test_an_existing_file_is_refused_and_nothing_is_written(finished_run, tmp_path, capsys):

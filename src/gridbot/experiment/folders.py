@@ -64,6 +64,20 @@ def describe(out: Path) -> str:
     return f"{n} file{'s' if n != 1 else ''} that are not a run"
 
 
+def check_claim(out: str | Path, force: bool = False, flag: str = "--out") -> Path:
+    """The errors :func:`claim` would raise, without changing anything."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValidationError(f"{flag} {out}: is a file, not a folder; give a folder")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise ValidationError(
+            f"{flag} {out}: the folder holds {describe(out)}; nothing was changed. "
+            f"Continue a stopped run with `gridbot run --resume {out}`, replace it with "
+            f"--force, or leave out {flag} to get a new folder under runs/"
+        )
+    return out
+
+
 def claim(out: str | Path, force: bool = False, flag: str = "--out") -> Path:
     """Make ``out`` ready for a new run (see the module docstring)."""
     out = Path(out)

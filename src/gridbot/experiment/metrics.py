@@ -9,6 +9,7 @@ Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1)
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -61,11 +62,11 @@ def map_quality(data: Any, resolution: float = 0.05, goal_resolution: float = 0.
     fields can be a few cm across, and a 5 cm lattice in front of a goal can miss them all.
     """
     maze = data.maze
-    pts = free_points(maze, resolution)
+    n_bc = data.connectome_config.border.n_directions
+    pts, truth = _ground_truth(maze, float(resolution), n_bc, data.border_near_m)
     pc = data.place_cells_at(pts)  # (N, n_pc) bool
     coverage = float(pc.any(axis=1).mean()) if len(pts) else 0.0
     recalled = data.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
-    truth = true_border_directions(maze, pts, recalled.shape[1], data.border_near_m)
     precision, recall = score(recalled, truth)
     goals = {}
     for goal in maze.goals:
@@ -79,6 +80,18 @@ def map_quality(data: Any, resolution: float = 0.05, goal_resolution: float = 0.
         "goal_recall": goals,
         "n_points": int(len(pts)),
     }
+
+
+@functools.lru_cache(maxsize=8)
+def _ground_truth(maze, resolution: float, n_directions: int, near: float):
+    """``(free points, true borders)`` of a world (read-only; the ray casting is the
+    costly part of a report, the same for every run in that world, so it is kept for the
+    few worlds a process scores)."""
+    pts = free_points(maze, resolution)
+    truth = true_border_directions(maze, pts, n_directions, near)
+    pts.setflags(write=False)
+    truth.setflags(write=False)
+    return pts, truth
 
 
 def field_blobs(fs: Any, fire: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -290,6 +290,25 @@ class RunData:
             return t[a:b], f[LAYOUT["scan_range"]][a:b], f[LAYOUT["scan_colour"]][a:b]
 
     @property
+    def has_scans(self) -> bool:
+        """The recording holds the camera frames (``protocol.record_scan``)."""
+        with self._file() as f:
+            return LAYOUT["scan_tick"] in f
+
+    @property
+    def scan_range(self) -> tuple[float, float]:
+        """``(range_min, range_max)`` of the scan (m): the recording's attributes when it
+        has them (a run folder of ``gridbot map``), else the closed loop's camera
+        (``experiment.agent.scan_for`` of the run's field of view and camera rate)."""
+        a = self._attrs
+        if "scan_range_min" in a:
+            return float(a["scan_range_min"]), float(a["scan_range_max"])
+        from gridbot.experiment.agent import scan_for
+
+        cfg = scan_for(self.connectome_config.sensory.fov_deg, self.protocol.camera_hz)
+        return float(cfg.range_min), float(cfg.range_max)
+
+    @property
     def ray_angles_deg(self) -> np.ndarray:
         """The scan's ray angles (degrees, CCW positive, relative to the heading)."""
         return np.asarray(json.loads(self._attrs["ray_angles_deg"]), float)

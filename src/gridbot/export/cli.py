@@ -1,4 +1,5 @@
-"""``gridbot export RUN --nwb FILE --nir FILE [--force]``: a finished run in other formats.
+"""``gridbot export RUN --nwb FILE --nir FILE --mcap FILE --rosbag2 DIR [--force]``: a
+finished run in other formats.
 
 One flag per entry of :data:`gridbot.export.FORMATS` (docs/formats.md). A FILE that
 exists is refused, and nothing is written, unless ``--force``.
@@ -14,7 +15,8 @@ from gridbot.export import FORMATS
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run", metavar="RUN", help="a finished run folder (e.g. runs/latest)")
     for name, fmt in FORMATS.items():
-        parser.add_argument(f"--{name}", metavar="FILE", help=f"write {fmt.help}")
+        meta = "DIR" if fmt.kind == "dir" else "FILE"
+        parser.add_argument(f"--{name}", metavar=meta, help=f"write {fmt.help}")
     parser.add_argument("--force", action="store_true", help="replace FILEs that exist")
 
 
@@ -24,10 +26,13 @@ def main(args: argparse.Namespace) -> int:
 
     targets = {name: getattr(args, name) for name in FORMATS if getattr(args, name, None)}
     if not targets:
-        flags = ", ".join(f"--{name} FILE" for name in FORMATS)
+        flags = ", ".join(
+            f"--{n} {'DIR' if f.kind == 'dir' else 'FILE'}" for n, f in FORMATS.items()
+        )
         raise ValidationError(f"export: give at least one format ({flags})")
     done = export(args.run, targets, force=args.force)
     for name, s in done.items():
-        what = ", ".join(f"{k} {v}" for k, v in s.items() if k not in ("path", "bytes", "seconds"))
+        skip = ("path", "bytes", "seconds", "per_topic")
+        what = ", ".join(f"{k} {v}" for k, v in s.items() if k not in skip)
         print(f"{name}: {s['path']} ({s['bytes'] / 1e6:.2f} MB in {s['seconds']:.1f} s; {what})")
     return 0

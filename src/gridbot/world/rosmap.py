@@ -135,3 +135,32 @@ def farthest_free_cell(free: np.ndarray, occ: np.ndarray, res, ox, oy) -> Pose:
     dist = ndimage.distance_transform_edt(~occ) * free
     r, c = np.unravel_index(int(np.argmax(dist)), dist.shape)
     return Pose(ox + (c + 0.5) * res, oy + (occ.shape[0] - r - 0.5) * res, 0.0)
+
+
+def from_grid(
+    occupied: np.ndarray,
+    resolution: float,
+    origin: tuple[float, float],
+    *,
+    free: np.ndarray | None = None,
+    start: Pose | None = None,
+    name: str = "map",
+    wall_height: float = 0.5,
+    source: str = "",
+) -> Maze:
+    """A Maze from an occupancy grid in memory (e.g. a ``nav_msgs/OccupancyGrid``):
+    ``occupied`` ``(rows, cols)`` bool with row 0 at the lowest y (the message's order),
+    cell ``(r, c)`` spanning ``origin + ([c, c + 1], [r, r + 1]) * resolution``. Walls
+    as in :func:`load_map`; without ``start``, the ``free`` cell (default: not occupied)
+    farthest from any wall, heading +x."""
+    w = Where(source or f"occupancy grid {name!r}")
+    res = w.number("resolution", float(resolution), positive=True)
+    ox, oy = (w.number(f"origin[{i}]", float(origin[i])) for i in range(2))
+    occ = np.flipud(np.asarray(occupied, bool))  # image order: row 0 at the top
+    if occ.ndim != 2 or not occ.any():
+        raise w.error("data", "the grid has no occupied cells (no walls)")
+    walls = boxes_to_walls(occupied_boxes(occ), occ.shape[0], res, ox, oy, wall_height)
+    if start is None:
+        fr = ~occ if free is None else np.flipud(np.asarray(free, bool))
+        start = farthest_free_cell(fr, occ, res, ox, oy)
+    return Maze(tuple(walls), start, (), name=str(name), source=w.path)
