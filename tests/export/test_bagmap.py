@@ -136,7 +136,7 @@ def test_a_360_degree_lidar_at_10_hz(scan_run, scan_mcap, tmp_path):
     assert 0 < rep["map_precision"] <= 1 and rep["map_recall"] > 0
 
 
-def test_zero_twist_uses_the_pose_and_no_map_scores_nothing(scan_mcap, tmp_path):
+def test_zero_twist_uses_the_pose_and_no_map_scores_nothing(scan_mcap, tmp_path, capsys):
     bag = derive_bag(
         scan_mcap[0], tmp_path / "bag", topics={"/scan", "/odom"}, stop_s=15.0, zero_twist=True
     )
@@ -149,6 +149,8 @@ def test_zero_twist_uses_the_pose_and_no_map_scores_nothing(scan_mcap, tmp_path)
     assert rep["odometry_integration_error"]["position_m_max"] < 0.02
     assert 0 <= rep["path_coverage"] <= 1 and rep["pc0"] + rep["pc1"] > 0
     assert "not ground truth" in RunData(out).maze.name
+    assert main(["run", "--resume", str(out)]) == 2  # no closed loop to continue
+    assert "open-loop run of a bag" in capsys.readouterr().err
 
 
 def test_gaps_are_bridged_or_refused(scan_mcap, tmp_path, capsys):

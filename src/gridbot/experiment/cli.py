@@ -168,6 +168,13 @@ def _resumable(folder: Path, progress: bool) -> list:
     from gridbot.experiment.run import Run
 
     if (folder / "config.yaml").exists() or not folder.is_dir():
+        from gridbot.experiment.replay import is_open_loop
+
+        if is_open_loop(folder):
+            raise ValidationError(
+                f"--resume {folder}: the folder holds an open-loop run of a bag (`gridbot "
+                f"map`), which has no closed loop to continue; run `gridbot map` again"
+            )
         return [Run.resume(folder, progress=progress)]
     seeds = sorted(p for p in folder.glob("seed-*") if (p / "config.yaml").exists())
     todo = [p for p in seeds if not (p / "report.json").exists()]

@@ -143,6 +143,15 @@ def resample(
     return TickStreams(frame.astype(np.int64), scans, colours, odo, ref, new, bridged, t0)
 
 
+def is_open_loop(folder: str | Path) -> bool:
+    """``folder`` holds a run of :func:`run_open_loop` (its config names the source)."""
+    path = Path(folder) / "config.yaml"
+    try:
+        return path.is_file() and "source" in (yaml.safe_load(path.read_text()) or {})
+    except yaml.YAMLError:
+        return False
+
+
 class _Pose:
     """What RunRecording.tick reads of an agent: the reference pose and the command."""
 
