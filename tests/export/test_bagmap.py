@@ -130,6 +130,7 @@ def test_a_360_degree_lidar_at_10_hz(scan_run, scan_mcap, tmp_path):
     assert run.ray_angles_deg.size == 360 and run.scan_range == (np.float32(0.05), 8.0)
     # odometry at 100 Hz to 20.00 s: 2001 ticks, each with a scan (held between frames)
     assert rep["ticks"] == 2001 and rep["vision_ticks"] == 2001
+    assert run.protocol.camera_hz == 10.0
     t, _, _ = run.scans()
     assert np.array_equal(t, np.arange(0, 2000, 10))  # one new frame every 10 ticks
     assert rep["pc0"] + rep["pc1"] > 0 and rep["scored_against_map"]

@@ -187,10 +187,12 @@ def run_open_loop(
     source: dict,
     figures: bool = True,
     weight_snapshot_every_s: float = 300.0,
+    scan_hz: float = 100.0,
 ) -> dict:
     """Drive the connectome with ``streams`` into the run folder ``out`` (which the caller
     has claimed); returns the report. ``start``: x, y (m), heading (rad) of the first tick
-    in the world frame; ``source`` is written to ``config.yaml`` and the report."""
+    in the world frame; ``source`` is written to ``config.yaml`` and the report;
+    ``scan_hz`` (the log's scan rate, at most 100) is kept as the protocol's ``camera_hz``."""
     from gridbot.connectome import Brain, Connectome
     from gridbot.experiment import checkpoint
     from gridbot.experiment.protocol import Protocol, Stage
@@ -207,6 +209,7 @@ def run_open_loop(
         progress_every_s=n * TICK_S,
         weight_snapshot_every_s=weight_snapshot_every_s,
         record_scan=True,
+        camera_hz=float(min(100.0, max(scan_hz, 1e-3))),
     )
     conn = Connectome(connectome_config)
     maze.check_extent(conn.unique_range())

@@ -139,6 +139,13 @@ def _start_transform(bag) -> tuple[np.ndarray, str]:
     return first, "the first odometry pose (no map->odom: map = odom)"
 
 
+def _rate_hz(stamps: np.ndarray) -> float:
+    """Messages per second (from the median interval; 100 for a single message)."""
+    d = np.diff(np.asarray(stamps, np.int64))
+    d = d[d > 0]
+    return 100.0 if d.size == 0 else float(min(100.0, 1e9 / float(np.median(d))))
+
+
 def _box_world(path_xy: np.ndarray, start):
     from gridbot.world import Maze, Pose, Wall
 
@@ -261,6 +268,7 @@ def prepare(
         "scan_range": (sc.range_min, sc.range_max),
         "start": start_pose,
         "scored": bag.grid is not None,
+        "scan_hz": _rate_hz(sc.stamps),
         "source": source,
     }
 
