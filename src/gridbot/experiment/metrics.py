@@ -9,6 +9,7 @@ Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1)
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -63,14 +64,14 @@ def map_quality(data: Any, resolution: float = 0.05) -> dict:
     ``goal_precision`` and ``goal_recall``. ``None`` marks an empty denominator; ``n``
     holds the denominators."""
     maze = data.maze
-    pts = free_points(maze, resolution)
+    n_bc = data.connectome_config.border.n_directions
+    pts, truth = _ground_truth(maze, float(resolution), n_bc, data.border_near_m)
     pc = data.place_cells_at(pts)  # (N, n_pc) bool
     types = data.pc_types
     recalled = data.border_cells_at(pts)  # (N, n_bc) bool, from PC -> BC weights alone
-    n_bc = recalled.shape[1]
-    truth = true_border_directions(maze, pts, n_bc, data.border_near_m)
-    near = true_border_directions(maze, pts, n_bc, maze.robot.radius + NEAR_BODY_M)
-    tol = true_border_directions(maze, pts, n_bc, data.border_near_m + TOLERANCE_M)
+    res = float(resolution)
+    near = _ground_truth(maze, res, n_bc, maze.robot.radius + NEAR_BODY_M)[1]
+    tol = _ground_truth(maze, res, n_bc, data.border_near_m + TOLERANCE_M)[1]
     precision, recall = score(recalled, truth)
     n_rec = int(recalled.sum())
     out = {
@@ -128,6 +129,18 @@ def _patch(maze, goal) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     a = np.asarray(wall.start) + wall.direction * s0 + off
     b = np.asarray(wall.start) + wall.direction * s1 + off
     return a, b, wall.normal * goal.side
+
+
+@functools.lru_cache(maxsize=8)
+def _ground_truth(maze, resolution: float, n_directions: int, near: float):
+    """``(free points, true borders)`` of a world (read-only; the ray casting is the
+    costly part of a report, the same for every run in that world, so it is kept for the
+    few worlds a process scores)."""
+    pts = free_points(maze, resolution)
+    truth = true_border_directions(maze, pts, n_directions, near)
+    pts.setflags(write=False)
+    truth.setflags(write=False)
+    return pts, truth
 
 
 def field_blobs(fs: Any, fire: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
