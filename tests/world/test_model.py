@@ -181,3 +181,28 @@ def test_world_file_with_outline_robot_and_goal_options(tmp_path):
     assert green.extent == pytest.approx((0.0, 0.4))
     assert blue.wall == 1 and blue.side == 1  # auto: the face towards the room
     assert maze.bounds() == pytest.approx((-0.1, -0.1, 2.1, 2.1))
+
+
+@pytest.mark.parametrize("unknown", [None, "solid", "free"])
+def test_ros_map_unknown_cells_are_solid_by_default(tmp_path, unknown):
+    """A 2 m room with a 0.6 m block of unknown (205) cells in it: the robot's free space
+    loses the block unless ``unknown: free``."""
+    img = np.full((60, 60), 254, np.uint8)  # 5 cm cells, 3 m square
+    img[[0, -1], :] = img[:, [0, -1]] = 0  # walls
+    img[30:42, 30:42] = 205  # unknown
+    Image.fromarray(img).save(tmp_path / "u.pgm")
+    key = "" if unknown is None else f"unknown: {unknown}\n"
+    (tmp_path / "u.yaml").write_text(
+        "image: u.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\nstart: {x: 0.5, y: 0.5}\n" + key
+    )
+    loaded = Maze.from_yaml(tmp_path / "u.yaml")
+    inside = loaded.distance_to_walls(np.array([[1.8, 1.2]]))[0]  # the unknown block's centre
+    if unknown == "free":
+        assert inside > 0.2
+    else:
+        assert inside <= 0
+    (tmp_path / "bad.yaml").write_text((tmp_path / "u.yaml").read_text() + "unknown: floor\n")
+    if unknown is None:
+        with pytest.raises(WorldError, match="unknown: must be solid or free"):
+            Maze.from_yaml(tmp_path / "bad.yaml")

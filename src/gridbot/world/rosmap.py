@@ -5,7 +5,9 @@ yaw must be 0), ``negate``, ``occupied_thresh``, ``free_thresh`` (and optional `
 plus Gridbot's optional ``start``, ``goals``, ``robot``, ``name`` and ``wall_height``
 (same forms as in a world file). Occupancy follows map_server's trinary mode:
 ``p = (255 - pixel) / 255`` (``pixel / 255`` when ``negate``), occupied when
-``p > occupied_thresh``.
+``p > occupied_thresh``, free when ``p < free_thresh``; cells in between are unknown and
+solid by default (``unknown: free`` reads them as floor, as map_server's ``scale`` users
+might expect).
 
 Walls come from occupied cells: each row's maximal runs of occupied cells, then runs with
 the same columns in consecutive rows merged into one box (all vectorised). Without a
@@ -33,7 +35,14 @@ MAP_KEYS = (
     "robot",
     "name",
     "wall_height",
+    "unknown",
 )
+
+#: what a cell of unknown occupancy (between ``free_thresh`` and ``occupied_thresh``,
+#: map_server's 205 grey) is: ``solid`` (default: a robot's SLAM leaves unknown space
+#: outside the walls and in what the lidar never saw; the robot must not drive into it)
+#: or ``free``
+UNKNOWN = ("solid", "free")
 
 
 def read_image(w: Where, image_path: Path) -> np.ndarray:
@@ -96,9 +105,15 @@ def load_map(path: str | Path, data: dict, w: Where | None = None) -> Maze:
     image = read_image(w, Path(path).parent / data["image"])
     height = w.number("wall_height", data.get("wall_height", 0.5), positive=True)
 
+    unknown = data.get("unknown", "solid")
+    if unknown not in UNKNOWN:
+        raise w.error("unknown", f"must be solid or free (got {unknown!r})")
+
     p = image.astype(np.float64) / 255.0
     occupancy = p if negate else 1.0 - p
     occ = occupancy > occ_t
+    if unknown == "solid":
+        occ = occ | (occupancy >= free_t)
     if not occ.any():
         raise w.error("image", "the map has no occupied cells (no walls)")
     walls = boxes_to_walls(occupied_boxes(occ), image.shape[0], res, ox, oy, height)
