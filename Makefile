@@ -21,11 +21,11 @@ run: $(STAMP)
 	$(BIN)/gridbot run
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests scripts
-	$(BIN)/ruff format --check src tests scripts
+	$(BIN)/ruff check src tests scripts worlds
+	$(BIN)/ruff format --check src tests scripts worlds
 	$(BIN)/lint-imports
 
 format: $(STAMP)

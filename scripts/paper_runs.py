@@ -9,7 +9,7 @@ refused by ``gridbot run`` (nothing is overwritten): tabulate it with ``--table-
     .venv/bin/python scripts/paper_runs.py --out runs/var --config var.yaml --only seed1 seed2
     .venv/bin/python scripts/paper_runs.py --out runs/more --seeds 4 5 6 --only seed4 seed5 seed6
 
-Conditions: noiseless odometry (seeds 1, 2, 3), Gaussian odometry noise (seed 1) and half
+Conditions: noiseless odometry (seeds 1, 2, 3), wheel odometry (`--odometry wheel`, seed 1) and half
 of the field of view dead during the stages with vision (seed 1). Each run is a
 ``gridbot run`` subprocess (one core each); the table goes to ``OUT/summary.md``.
 ``--table-only`` tabulates the run folders already in ``OUT`` without running anything;
@@ -26,13 +26,11 @@ from pathlib import Path
 
 from gridbot.experiment.rundata import RunData
 
-NOISE_SIGMA = 0.01  # m/s and rad/s per tick
-
 CONDITIONS = [
     ("seed1", ["--seed", "1"]),
     ("seed2", ["--seed", "2"]),
     ("seed3", ["--seed", "3"]),
-    ("noise", ["--seed", "1", "--odometry-noise", str(NOISE_SIGMA)]),
+    ("wheel", ["--seed", "1", "--odometry", "wheel"]),
     ("dead_fov", ["--seed", "1", "--dead-fov"]),
 ]
 

@@ -44,3 +44,25 @@ def test_field_analysis_runs(capsys):
     fa.main(["--learn", "3", "--resolution", "0.1"])
     out = capsys.readouterr().out.splitlines()
     assert out[0].endswith("m2)") and len(out) == 3 + len(fa.CANDIDATES)
+
+
+def test_worlds_are_reproducible_and_load(tmp_path):
+    """worlds/make_worlds.py writes the shipped maps byte for byte; each loads or is
+    refused in the world's terms."""
+    import pytest
+
+    from gridbot.errors import WorldError
+    from gridbot.world import Maze
+
+    spec = importlib.util.spec_from_file_location("mw", SCRIPTS.parent / "worlds/make_worlds.py")
+    mw = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mw)
+    for path in mw.main(tmp_path):
+        for suffix in (".yaml", ".pgm"):
+            shipped = SCRIPTS.parent / "worlds" / (path.stem + suffix)
+            assert shipped.read_bytes() == path.with_suffix(suffix).read_bytes(), shipped
+    arena = Maze.from_yaml(tmp_path / "slam_arena.yaml")
+    assert len(arena.walls) > 200  # ragged walls, pillar rings, unknown space: many boxes
+    assert len(Maze.from_yaml(tmp_path / "plus.yaml").walls) >= 4
+    with pytest.raises(WorldError, match="office.yaml: walls: the world is 8.40 m x 6.40 m"):
+        Maze.from_yaml(tmp_path / "office.yaml")

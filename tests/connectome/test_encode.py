@@ -46,8 +46,12 @@ def test_odometry_clips_and_counts(conn):
     st = enc.stats
     assert (st.speed_clipped, st.speed_negative, st.ticks) == (1, 1, 3)
     assert np.isclose(st.lost_distance, 0.007)
-    with pytest.raises(ValidationError, match="finite"):
-        enc.odometry(np.nan, 0.0)
+    # not a reading (NaN, inf, a 100x spike): the last good one, counted
+    for bad in ((np.nan, 0.0), (0.1, np.inf), (30.0, 0.0), (0.1, 100 * 1.5)):
+        d, rot = enc.odometry(*bad)
+        assert np.allclose(d, [-0.002, 0.002]) and np.allclose(rot, [0.0, 0.0]), bad
+    assert enc.stats.bad_ticks == 4 and enc.stats.ticks == 7
+    assert enc.stats.speed_clipped == 1  # the spikes were not counted as clipped
 
 
 def test_wta_switches_when_the_drive_moves(brain):
@@ -96,3 +100,28 @@ def test_step_writes_the_same_ports_as_port_values(conn):
         assert a.step_ports(a.port_values(*args)) == b.step(*args), k
         assert np.array_equal(a.sim.built.spiked, b.sim.built.spiked), k
         assert np.array_equal(a.sim.built.v, b.sim.built.v), k
+
+
+def test_compiled_odometry_encoder_equals_encoder(brain):
+    """The compiled loop's encoder (connectome/compiled.py) reads odometry as Encoder does,
+    bad readings included, and hands its counts back to the Python brain."""
+    from gridbot.connectome.compiled import BI_EXT, CompiledBrain, encode
+
+    brain.reset(heading_deg=0.0)
+    cb = CompiledBrain(brain)
+    ref = Encoder(brain.conn)
+    sl = brain.sim.built.pop_slices
+    scan, colour = np.full(64, np.nan), np.full(64, -1, np.int64)
+    readings = [(0.1, 0.2), (np.nan, 0.0), (1.0, -0.5), (0.05, np.inf), (40.0, 0.0), (-0.1, 0.0)]
+    for v, w in readings:
+        d_ref, rot_ref = ref.odometry(v, w)
+        encode(cb.fb, cb.bi, cb.bf, cb.search, cb.in_fov, cb.offset, cb.stats, cb.drive, scan,
+               colour, v, w, 0.0)  # fmt: skip
+        e = int(cb.bi[BI_EXT])
+        got_d = cb.fb[e + sl["speed"].start : e + sl["speed"].start + 2]
+        got_rot = cb.fb[e + sl["rot"].start : e + sl["rot"].start + 2]
+        np.testing.assert_array_equal(got_d, d_ref)
+        np.testing.assert_array_equal(got_rot, rot_ref)
+    cb.push()
+    assert brain.encoder.stats.bad_ticks == ref.stats.bad_ticks == 3
+    assert brain.encoder.stats.speed_clipped == ref.stats.speed_clipped == 1

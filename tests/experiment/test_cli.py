@@ -99,12 +99,12 @@ def test_fault_and_noise_flags_reach_the_protocol(tmp_path):
     cfg.write_text(yaml.safe_dump(tiny))
     out = tmp_path / "run"
     argv = ["run", "--config", str(cfg), "--out", str(out), "--no-progress",
-            "--dead-fov", "--odometry-noise", "0.02"]  # fmt: skip
+            "--dead-fov", "--odometry", "wheel-poor"]  # fmt: skip
     assert main(argv) == 0
     used = yaml.safe_load((out / "config.yaml").read_text())["protocol"]
     assert used["stages"][0]["dead_sectors"] == [[0.0, 29.0]]
-    assert used["odometry"]["kind"] == "gaussian"
-    assert used["odometry"]["sigma_v"] == used["odometry"]["sigma_omega"] == 0.02
+    assert used["odometry"]["kind"] == "wheel-poor"
+    assert json.loads((out / "report.json").read_text())["odometry"] == "wheel-poor"
 
 
 def _tiny(tmp_path, seconds=(3, 2, 2)):

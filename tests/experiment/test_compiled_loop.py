@@ -52,8 +52,9 @@ STAGES = (
             camera_hz=30.0,
             record_scan=True,
         ),
+        Protocol(stages=STAGES, odometry=OdometryNoise("wheel"), checkpoint_every_s=3.0),
     ],
-    ids=["default", "noise+dead-fov+30Hz+scans"],
+    ids=["default", "noise+dead-fov+30Hz+scans", "wheel"],
 )
 def test_compiled_loop_equals_the_python_loop(tmp_path, protocol):
     reps = _both(tmp_path, protocol)

@@ -13,7 +13,7 @@ from gridbot.world import Maze
 
 def test_report_figures_are_shares_or_null(finished_run):
     rep = json.loads((finished_run / "report.json").read_text())
-    assert rep["report_version"] == REPORT_VERSION == 2
+    assert rep["report_version"] == REPORT_VERSION == 3
     shares = [rep[k] for k in ("coverage", "coverage_pc0", "coverage_pc1", "map_precision",
                                "map_recall", "map_near_recall", "map_precision_tol")]  # fmt: skip
     shares += [*rep["goal_precision"].values(), *rep["goal_recall"].values()]
@@ -32,6 +32,10 @@ def test_report_figures_are_shares_or_null(finished_run):
         assert c["onsets"] == rep["collisions"][st["name"]] and 0 <= c["events"] <= c["onsets"]
         assert 0.0 <= st["stopped_s"] <= st["seconds"] and st["longest_stop_s"] <= st["stopped_s"]
     assert rep["stages"][0]["boundary_followed"] > 0.0  # the wall-follower follows walls
+    odo = rep["odometry_input"]
+    assert rep["odometry"] == "ideal" and odo["bad_ticks"] == 0 and odo["ticks"] > 0
+    for k in ("heading_error_deg", "position_error_m"):  # vision spans part of the run
+        assert 0.0 <= rep[k]["max_with_vision"] <= rep[k]["max"]
 
 
 def test_empty_denominators_are_null():

@@ -25,7 +25,7 @@ def test_compiled_step_equals_python_step(rate_hz, noise):
         if t % 150 == 0:  # long straight pushes reach the walls
             v, w = rng.uniform(0.1, 0.35), rng.uniform(-1.6, 1.6) * (rng.random() < 0.4)
         obs = py.step(v, w)
-        flags = world_step(*fns, *cw.args()[:8], v, w, cw.scan, cw.colour, odo)
+        flags = world_step(*fns, *cw.args()[:10], v, w, cw.scan, cw.colour, odo)
         out_scan[:], out_colour[:] = cw.scan, cw.colour
         np.testing.assert_array_equal(out_scan, obs.scan, err_msg=str(t))
         np.testing.assert_array_equal(out_colour, obs.colour, err_msg=str(t))

@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from gridbot.connectome.decode import _combine, _phases
+from gridbot.connectome.encode import BAD_FACTOR
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
 from gridbot.engine.build import H_EXT, H_SPK
@@ -33,11 +34,12 @@ BI_SIZE = 40
 # float64 parameters and state (``CompiledBrain.bf``)
 (BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
  BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
- BF_CX, BF_CY) = range(17)  # fmt: skip
-BF_SIZE = 17
+ BF_CX, BF_CY, BF_BAD) = range(18)  # fmt: skip
+BF_SIZE = 18
 # encoder statistics (``CompiledBrain.stats``), as EncoderStats' fields
 ST_TICKS, ST_SPEED_CLIPPED, ST_SPEED_NEGATIVE, ST_OMEGA_CLIPPED = range(4)
-ST_LOST_DISTANCE, ST_LOST_TURN = 4, 5
+ST_LOST_DISTANCE, ST_LOST_TURN, ST_BAD, ST_LAST_D, ST_LAST_TURN = 4, 5, 6, 7, 8
+ST_SIZE = 9
 
 
 class CompiledBrain:
@@ -90,7 +92,8 @@ class CompiledBrain:
         self.near_right = np.ascontiguousarray(conn.sbc_offsets_deg < 0)
         self.gc_width = np.asarray(conn.gc_width, float)
         self.gc_spacing = np.asarray(conn.gc_spacing, float)
-        self.stats = np.zeros(6)
+        self.stats = np.zeros(ST_SIZE)
+        bf[BF_BAD] = BAD_FACTOR
         self.types = np.zeros(cfg.place.n_cells, np.int64)
         self.events = np.zeros((cfg.place.n_cells + 1, 3), np.int64)
         self.drive = np.zeros(cfg.step.n_directions)
@@ -103,7 +106,8 @@ class CompiledBrain:
         br, bi, bf = self.brain, self.bi, self.bf
         st = br.encoder.stats
         self.stats[:] = (st.ticks, st.speed_clipped, st.speed_negative, st.omega_clipped,
-                         st.lost_distance, st.lost_turn_deg)  # fmt: skip
+                         st.lost_distance, st.lost_turn_deg, st.bad_ticks, st.last_d,
+                         st.last_turn)  # fmt: skip
         bf[BF_MT_LMC], bf[BF_MT_CW], bf[BF_MT_CCW] = br._mt
         bf[BF_CX], bf[BF_CY] = br.centre
         self.types[:] = br.recruitment.types
@@ -119,6 +123,8 @@ class CompiledBrain:
             int(v) for v in self.stats[:4]
         )
         st.lost_distance, st.lost_turn_deg = float(self.stats[4]), float(self.stats[5])
+        st.bad_ticks = int(self.stats[ST_BAD])
+        st.last_d, st.last_turn = float(self.stats[ST_LAST_D]), float(self.stats[ST_LAST_TURN])
         br._mt = [float(bf[BF_MT_LMC]), float(bf[BF_MT_CW]), float(bf[BF_MT_CCW])]
         log = br.recruitment
         log.events.extend(tuple(int(x) for x in e) for e in self.events[: bi[BI_N_EVENTS]])
@@ -156,20 +162,29 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
     # odometry encoder (Encoder.odometry)
     stats[ST_TICKS] += 1
     d = odo_v * bf[BF_DT]
-    if d < 0:
-        stats[ST_SPEED_NEGATIVE] += 1
-    delta = bf[BF_DELTA]
-    if abs(d) > delta:
-        stats[ST_SPEED_CLIPPED] += 1
-        stats[ST_LOST_DISTANCE] += abs(d) - delta
-        d = math.copysign(delta, d)
     turn = math.degrees(odo_w) * bf[BF_DT]
-    dps = bf[BF_DEG_SPIKE]
-    if abs(turn) > dps:
-        stats[ST_OMEGA_CLIPPED] += 1
-        clipped = math.copysign(dps, turn)
-        stats[ST_LOST_TURN] += abs(turn - clipped)
-        turn = clipped
+    delta, dps = bf[BF_DELTA], bf[BF_DEG_SPIKE]
+    if not (
+        math.isfinite(d)
+        and math.isfinite(turn)
+        and abs(d) <= bf[BF_BAD] * delta
+        and abs(turn) <= bf[BF_BAD] * dps
+    ):
+        stats[ST_BAD] += 1
+        d, turn = stats[ST_LAST_D], stats[ST_LAST_TURN]
+    else:
+        if d < 0:
+            stats[ST_SPEED_NEGATIVE] += 1
+        if abs(d) > delta:
+            stats[ST_SPEED_CLIPPED] += 1
+            stats[ST_LOST_DISTANCE] += abs(d) - delta
+            d = math.copysign(delta, d)
+        if abs(turn) > dps:
+            stats[ST_OMEGA_CLIPPED] += 1
+            clipped = math.copysign(dps, turn)
+            stats[ST_LOST_TURN] += abs(turn - clipped)
+            turn = clipped
+        stats[ST_LAST_D], stats[ST_LAST_TURN] = d, turn
     # ports
     fb[e + bi[BI_SPEED]], fb[e + bi[BI_SPEED] + 1] = d, -d
     fb[e + bi[BI_ROT] + CW], fb[e + bi[BI_ROT] + CCW] = -turn, turn

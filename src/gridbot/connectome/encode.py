@@ -35,10 +35,22 @@ class EncoderStats:
     omega_clipped: int = 0
     lost_distance: float = 0.0  # metres the speed cell could not count
     lost_turn_deg: float = 0.0  # degrees the rotation cells could not count
+    #: ticks whose odometry was not a reading (NaN, inf, or more than BAD_FACTOR times
+    #: what one spike per tick counts): the last good reading was used instead
+    bad_ticks: int = 0
+    last_d: float = 0.0  # the last good reading, as encoded (m per tick, deg per tick)
+    last_turn: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return {k: v for k, v in self.__dict__.items() if k != "extra"}
+
+
+#: an odometry reading more than this many times what one spike per tick counts is not a
+#: reading (a 100x spike of a failing encoder or a bad packet): it is replaced by the last
+#: good one and counted (``EncoderStats.bad_ticks``); between 1 and this factor it is
+#: clipped to one spike (``speed_clipped`` / ``omega_clipped``)
+BAD_FACTOR = 10.0
 
 
 class Encoder:
@@ -115,23 +127,28 @@ class Encoder:
         per tick."""
         st = self.stats
         st.ticks += 1
-        if not (math.isfinite(v) and math.isfinite(omega)):
-            raise ValidationError(
-                f"Encoder.odometry: v and omega must be finite (got {v}, {omega})"
-            )
         d = v * self.dt
+        turn = math.degrees(omega) * self.dt
+        if not (
+            math.isfinite(d)
+            and math.isfinite(turn)
+            and abs(d) <= BAD_FACTOR * self.delta
+            and abs(turn) <= BAD_FACTOR * self.deg_per_spike
+        ):
+            st.bad_ticks += 1
+            return np.array([st.last_d, -st.last_d]), np.array([-st.last_turn, st.last_turn])
         if d < 0:
             st.speed_negative += 1
         if abs(d) > self.delta:
             st.speed_clipped += 1
             st.lost_distance += abs(d) - self.delta
             d = math.copysign(self.delta, d)
-        turn = math.degrees(omega) * self.dt
         if abs(turn) > self.deg_per_spike:
             st.omega_clipped += 1
             clipped = math.copysign(self.deg_per_spike, turn)
             st.lost_turn_deg += abs(turn - clipped)
             turn = clipped
+        st.last_d, st.last_turn = d, turn
         return np.array([d, -d]), np.array([-turn, turn])
 
 

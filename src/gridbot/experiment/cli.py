@@ -54,11 +54,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--resume", metavar="DIR", help="continue the stopped run (or batch of seeds) in DIR"
     )
     parser.add_argument(
-        "--odometry-noise",
-        type=float,
+        "--odometry",
+        choices=["ideal", "wheel", "wheel-poor"],
         default=None,
-        metavar="SIGMA",
-        help="Gaussian odometry noise: sigma_v = SIGMA m/s, sigma_omega = SIGMA rad/s",
+        help="the robot's odometry: ideal (the simulator's true velocity, the paper's "
+        "condition; default), wheel (encoders + gyro), wheel-poor (encoders alone); a "
+        "custom gaussian or systematic model from --config",
     )
     parser.add_argument(
         "--dead-fov",
@@ -75,7 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def protocol_and_config(args: argparse.Namespace):
     """The protocol and connectome config that ``args`` ask for (``--quick``,
-    ``--config``, ``--odometry-noise``, ``--dead-fov``)."""
+    ``--config``, ``--odometry``, ``--dead-fov``)."""
     from dataclasses import replace
 
     import yaml
@@ -98,9 +99,8 @@ def protocol_and_config(args: argparse.Namespace):
             from gridbot.connectome.config import ConnectomeConfig
 
             connectome_config = ConnectomeConfig.from_dict(data["connectome"])
-    if args.odometry_noise is not None:
-        s = float(args.odometry_noise)
-        protocol = replace(protocol, odometry=OdometryNoise("gaussian", s, s))
+    if args.odometry is not None:
+        protocol = replace(protocol, odometry=OdometryNoise(args.odometry))
     if getattr(args, "record_scan", False):
         protocol = replace(protocol, record_scan=True)
     if args.dead_fov:  # the left half of the view (0 to 29 degrees) in stages with vision

@@ -59,7 +59,7 @@ def _clock(clk, buf):  # pragma: no cover
 @njit(cache=True, nogil=True)
 def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_every, near_m,
                  fns, R):  # fmt: skip  # pragma: no cover
-    (wi, wf, local, grid, odo, wrng, qbuf, wib, raw_scan, raw_colour) = R[0]
+    (wi, wf, local, grid, odo, wheel, wstate, wrng, qbuf, wib, raw_scan, raw_colour) = R[0]
     (
         fb,
         ib,
@@ -114,7 +114,8 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         if cnt[C_SPIKES] + N > cap_sp or cnt[C_ROWS] >= table.shape[0]:
             return
         tick = cnt[C_TICK]
-        flags = world_step(s1, s2, mc, wi, wf, local, grid, odo, wrng, qbuf, wib, vw[0], vw[1],
+        flags = world_step(s1, s2, mc, wi, wf, local, grid, odo, wheel, wstate, wrng, qbuf, wib,
+                           vw[0], vw[1],
                            raw_scan, raw_colour, odometry)  # fmt: skip
         if timing:
             t1 = _clock(clk, tbuf)

@@ -64,14 +64,25 @@ class Stage:
         object.__setattr__(self, "params", dict(self.params))
 
 
+#: the named odometry conditions (``gridbot run --odometry NAME``)
+ODOMETRY_CONDITIONS = ("ideal", "wheel", "wheel-poor")
+
+
 @dataclass(frozen=True)
 class OdometryNoise:
-    """Odometry noise: ``none``, ``gaussian`` (per tick) or ``systematic`` (scale/bias).
+    """The robot's odometry: a named condition or a custom noise model.
 
-    Maps onto the world's noise models (:mod:`gridbot.world.odometry`).
+    - ``ideal``: the simulator's true body velocity (the paper's condition; ``none`` in
+      earlier versions is read as ``ideal``);
+    - ``wheel``: two wheel encoders and a MEMS gyro as a TurtleBot3-class robot has them
+      (distance from the encoders, turning from the gyro; scale errors, slip against
+      walls, gyro noise and bias: :mod:`gridbot.world.wheels`);
+    - ``wheel-poor``: the encoders alone, the heading from the wheel-speed difference;
+    - ``gaussian`` (per tick, ``sigma_v``, ``sigma_omega``) or ``systematic`` (scale and
+      bias) from a ``--config`` file: :mod:`gridbot.world.odometry`.
     """
 
-    kind: Literal["none", "gaussian", "systematic"] = "none"
+    kind: Literal["ideal", "wheel", "wheel-poor", "gaussian", "systematic"] = "ideal"
     sigma_v: float = 0.0  # m/s per tick (gaussian)
     sigma_omega: float = 0.0  # rad/s per tick (gaussian)
     scale_v: float = 1.0  # systematic
@@ -80,20 +91,25 @@ class OdometryNoise:
     bias_omega: float = 0.0  # rad/s
 
     def __post_init__(self) -> None:
-        if self.kind not in ("none", "gaussian", "systematic"):
+        if self.kind == "none":
+            object.__setattr__(self, "kind", "ideal")
+        kinds = (*ODOMETRY_CONDITIONS, "gaussian", "systematic")
+        if self.kind not in kinds:
             raise ValidationError(
-                "OdometryNoise.kind: must be 'none', 'gaussian' or 'systematic' "
-                f"(got {self.kind!r})"
+                f"OdometryNoise.kind: must be one of {', '.join(kinds)} (got {self.kind!r})"
             )
 
     def model(self):
         """The world's noise model object."""
         from gridbot.world import Gaussian, NoNoise, Systematic
+        from gridbot.world.wheels import WheelOdometry
 
         if self.kind == "gaussian":
             return Gaussian(sigma_v=self.sigma_v, sigma_omega=self.sigma_omega)
         if self.kind == "systematic":
             return Systematic(self.scale_v, self.scale_omega, self.bias_v, self.bias_omega)
+        if self.kind in ("wheel", "wheel-poor"):
+            return WheelOdometry(gyro=self.kind == "wheel")
         return NoNoise()
 
 

@@ -17,7 +17,7 @@ from gridbot.experiment.scoring import Counters
 #: and added goal_precision, map_near_recall, map_precision_tol, coverage per PC type,
 #: contacts (onsets, events, seconds), stops and boundary_followed per stage; empty
 #: denominators became ``null`` (were 1.0). Changelog: docs/experiment.md
-REPORT_VERSION = 2
+REPORT_VERSION = 3
 #: contact onsets closer than this (s) to the previous one belong to the same event
 EVENT_GAP_S = 5.0
 
@@ -40,7 +40,11 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
     """All figures of merit of a finished run, as plain JSON-able data."""
     from gridbot.experiment.paths import stage_paths
 
-    _, herr, perr = data.pose_errors()
+    ticks, herr, perr = data.pose_errors()
+    seen = np.zeros(ticks.shape, bool)  # samples in stages with vision
+    for st, sp in zip(data.protocol.stages, data.stages, strict=True):
+        if st.vision:
+            seen |= (ticks >= sp.start) & (ticks < sp.stop)
     types = data.pc_types
     pc0, pc1 = int((types == 0).sum()), int((types == 1).sum())
     maps = metrics.map_quality(data)
@@ -86,12 +90,37 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
         ),  # fmt: skip
         "goal_precision": maps["goal_precision"],
         "goal_recall": maps["goal_recall"],
-        "heading_error_deg": {"final": float(herr[-1]), "max": float(herr.max())},
-        "position_error_m": {"final": float(perr[-1]), "max": float(perr.max())},
-        "odometry_noise": protocol.odometry.kind,
+        "heading_error_deg": {
+            "final": float(herr[-1]),
+            "max": float(herr.max()),
+            "max_with_vision": _max(herr[seen]),
+        },
+        "position_error_m": {
+            "final": float(perr[-1]),
+            "max": float(perr.max()),
+            "max_with_vision": _max(perr[seen]),
+        },  # fmt: skip
+        "odometry": protocol.odometry.kind,
+        "odometry_input": _odometry_input(data.brain.encoder.stats),
         "robot_seconds": robot_s,
         "wall_seconds": wall_seconds,
         "real_time_factor": robot_s / max(wall_seconds, 1e-9),
+    }
+
+
+def _max(x: np.ndarray) -> float | None:
+    return float(x.max()) if x.size else None
+
+
+def _odometry_input(st) -> dict:
+    """What the odometry encoder could not take as it came (connectome/encode.py)."""
+    return {
+        "ticks": int(st.ticks),
+        "bad_ticks": int(st.bad_ticks),  # NaN, inf or a spike: the last good reading used
+        "speed_clipped_ticks": int(st.speed_clipped),
+        "omega_clipped_ticks": int(st.omega_clipped),
+        "lost_distance_m": float(st.lost_distance),
+        "lost_turn_deg": float(st.lost_turn_deg),
     }
 
 
@@ -138,6 +167,8 @@ def markdown(rep: dict) -> str:
         f"max {rep['heading_error_deg']['max']:.2f}°",
         f"- position error: final {rep['position_error_m']['final']:.3f} m, "
         f"max {rep['position_error_m']['max']:.3f} m",
+        f"- odometry: {rep['odometry']}; readings replaced (NaN, inf, spikes): "
+        f"{rep['odometry_input']['bad_ticks']} of {rep['odometry_input']['ticks']} ticks",
         f"- {rep['robot_seconds'] / 60:.1f} robot-minutes in "
         f"{rep['wall_seconds']:.1f} s of wall time "
         f"({rep['real_time_factor']:.0f}× real time)",

@@ -30,6 +30,7 @@ from gridbot.constants import TICK_S
 from gridbot.errors import SimulationError
 from gridbot.world import raycast
 from gridbot.world.odometry import Chain, Gaussian, NoNoise, OdometryNoise, Systematic
+from gridbot.world.wheels import WheelOdometry, measure
 
 # int64 parameters and state of one world (``CompiledWorld.wi``)
 WI_M, WI_D, WI_QPOS, WI_QVEL, WI_CTRL, WI_NCON, WI_ARENA, WI_STRIDE = range(8)
@@ -76,6 +77,8 @@ def odometry_table(noise: OdometryNoise) -> np.ndarray:
     model the compiled world does not know: the Python loop serves those)."""
     models = noise.models if isinstance(noise, Chain) else (noise,)
     rows = []
+    if isinstance(noise, WheelOdometry):  # measured by wheels.measure, not by the table
+        models = ()
     for m in models:
         if type(m) is NoNoise:
             continue
@@ -115,6 +118,7 @@ class CompiledWorld:
         self.grid = world._raygrid.args()  # the scan's ray grid (world/raycast.py)
         self.odo = odometry_table(world.odometry_noise)
         wi[WI_NODO] = len(self.odo)
+        self.wheel = world._wheel_params  # empty: the table's models instead
         self.qbuf = np.zeros(8)  # qpos (3), qvel (3), scratch
         self.ibuf = np.zeros(2, np.int64)
         self.onsets = np.zeros(0, np.int64)  # onset ticks since the last push
@@ -140,6 +144,7 @@ class CompiledWorld:
         wi[WI_TICK], wi[WI_IN_CONTACT], wi[WI_CLIPS] = w.tick, int(w._in_contact), w.clip_count
         self.wf[WF_MAX_PEN] = w.max_penetration
         self.rng = w.rng  # set_state and reset make a new generator
+        self.odo_state = w.odometry_state  # shared: the world checkpoints it
         wi[WI_RAY] = w._ray_id
         self.scan[:], self.colour[:] = w._frame
 
@@ -158,9 +163,10 @@ class CompiledWorld:
 
     def args(self) -> tuple:
         """The arguments of :func:`world_step` after the function pointers: the first
-        eight, then (after the command) the frame arrays ``scan`` and ``colour``."""
-        return (self.wi, self.wf, self.local, self.grid, self.odo, self.rng, self.qbuf,
-                self.ibuf, self.scan, self.colour)  # fmt: skip
+        ten, then (after the command) the frame arrays ``scan`` and ``colour``."""
+        return (self.wi, self.wf, self.local, self.grid, self.odo, self.wheel,
+                self.odo_state, self.rng, self.qbuf, self.ibuf, self.scan,
+                self.colour)  # fmt: skip
 
 
 def _contact_stride(world) -> int:
@@ -176,8 +182,8 @@ def _contact_stride(world) -> int:
 
 
 @njit(cache=True, nogil=True)
-def world_step(s1, s2, mc, wi, wf, local, grid, odo, rng, q, ib, v, omega, scan, colour,
-               odometry):  # fmt: skip  # pragma: no cover
+def world_step(s1, s2, mc, wi, wf, local, grid, odo, wheel, wstate, rng, q, ib, v, omega, scan,
+               colour, odometry):  # fmt: skip  # pragma: no cover
     """One tick of :meth:`MazeWorld.step`: writes ``scan``, ``colour`` and ``odometry``
     (measured v, omega); returns ``1`` for a contact onset + ``2`` if the command was
     clipped + ``4`` if the camera delivered a new frame + ``8`` while touching a wall."""
@@ -225,6 +231,8 @@ def world_step(s1, s2, mc, wi, wf, local, grid, odo, rng, q, ib, v, omega, scan,
     # odometry: the body's forward speed and yaw rate, through the noise model
     om = q[5]
     vv = q[3] * math.cos(q[2]) + q[4] * math.sin(q[2])
+    if wheel.size:
+        vv, om = measure(wheel, wstate, vv, om, vc, wc, contact, rng)
     for k in range(odo.shape[0]):
         if odo[k, 0] == ODO_GAUSSIAN:
             n0 = rng.standard_normal()

@@ -27,6 +27,7 @@ from gridbot.world.model import Maze, Pose
 from gridbot.world.observation import Observation, ScanConfig, frame_due
 from gridbot.world.odometry import NoNoise, OdometryNoise
 from gridbot.world.raycast import RayGrid
+from gridbot.world.wheels import WheelOdometry, measure, start_counts
 
 
 class MazeWorld:
@@ -46,6 +47,9 @@ class MazeWorld:
         self.odometry_noise = odometry or NoNoise()
         self.physics = physics or PhysicsOptions()
         self.seed = seed
+        wheel = isinstance(self.odometry_noise, WheelOdometry)
+        #: the wheel model's parameters (empty for the other noise models)
+        self._wheel_params = self.odometry_noise.params() if wheel else np.zeros(0)
         self.xml = build_mjcf(maze, self.physics)
         noise = self.odometry_noise
         noise_id = repr(noise) if dataclasses.is_dataclass(noise) else type(noise).__qualname__
@@ -88,6 +92,11 @@ class MazeWorld:
         if seed is not None:
             self.seed = seed
         self.rng = derive(self.seed, "world", "odometry")
+        #: the wheel odometry's state (scale errors, gyro bias, wheel angles, counts)
+        self.odometry_state = np.zeros(0)
+        if self._wheel_params.size:
+            self.odometry_state = self.odometry_noise.initial_state(self.rng)
+            start_counts(self.odometry_state, self.rng, self.odometry_noise.count_jitter)
         self.tick = 0
         self._collisions: list[int] = []
         self.max_penetration = 0.0
@@ -140,7 +149,11 @@ class MazeWorld:
         heading = d.qpos[2]
         qvel = d.qvel
         v_meas = qvel[0] * math.cos(heading) + qvel[1] * math.sin(heading)
-        odo = self.odometry_noise(float(v_meas), float(qvel[2]), self.rng)
+        if self._wheel_params.size:
+            odo = measure(self._wheel_params, self.odometry_state, float(v_meas),
+                          float(qvel[2]), vc, wc, contact, self.rng)  # fmt: skip
+        else:
+            odo = self.odometry_noise(float(v_meas), float(qvel[2]), self.rng)
         self.last_observation = obs = Observation(
             scan, colour, np.array(odo), self.tick, new, clipped, new_frame=fresh
         )
@@ -251,6 +264,7 @@ class MazeWorld:
             "max_penetration": self.max_penetration,
             "clip_count": self.clip_count,
             "frame": (self._frame[0].copy(), self._frame[1].copy()),
+            "odometry_state": self.odometry_state.copy(),
         }
 
     def set_state(self, state: dict) -> None:
@@ -278,6 +292,13 @@ class MazeWorld:
         self.clip_count = int(state["clip_count"])
         scan, colour = state["frame"]
         self._frame = (np.array(scan, dtype=float), np.array(colour, dtype=np.int64))
+        odo = np.array(state.get("odometry_state", np.zeros(0)), dtype=float)
+        if odo.shape != self.odometry_state.shape:
+            raise SimulationError(
+                f"MazeWorld.set_state: odometry_state of shape {odo.shape} does not fit this "
+                f"world's odometry model (shape {self.odometry_state.shape})"
+            )
+        self.odometry_state = odo
 
     # -- pictures ---------------------------------------------------------------------
     def render_rgbd(self, width: int = 320, height: int = 240) -> tuple[np.ndarray, np.ndarray]:
