@@ -4,6 +4,7 @@ no run folder is ever overwritten without --force."""
 import hashlib
 import json
 import os
+from pathlib import Path
 
 import pytest
 import yaml
@@ -180,3 +181,22 @@ def test_resume_prints_the_done_line(tmp_path, capsys):
     assert main(["run", "--resume", str(out), "--no-progress"]) == 0
     printed = capsys.readouterr().out.splitlines()
     assert printed[-1].startswith("done: ") and str(out / "report.md") in printed[-1]
+
+
+def test_a_world_larger_than_the_grid_code_is_refused_before_anything_is_made(tmp_path, capsys):
+    """The office of worlds/ (8.4 m) is beyond the default grid code's 7 m: refused, with
+    the setting that gives the range and a way out; nothing written. A coarser module
+    makes the range 35 m."""
+    from gridbot.connectome import Connectome, ConnectomeConfig
+
+    office = Path(__file__).resolve().parents[2] / "worlds" / "office.yaml"
+    out = tmp_path / "run"
+    assert main(["run", "--world", str(office), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "the world is 8.40 m x 6.40 m, larger than max_extent = 7.0 m" in err
+    assert "connectome.grid.spacings [0.25, 0.7, 1.0, 7.0]" in err and "35.0" in err
+    assert not out.exists()
+    five = {"grid": {"spacings": [0.25, 0.7, 1.0, 7.0, 35.0]},
+            "place": {"layer_weights": [0, 0.2, 0.2, 0.6, 0]}}  # fmt: skip
+    cfg = ConnectomeConfig.from_dict(five)
+    assert Connectome(cfg).unique_range() == 35.0

@@ -43,7 +43,17 @@ class Agent:
         scan = scan_for(fov, protocol.camera_hz)  # first: a field of view it cannot produce
         self.conn = Connectome(connectome_config)
         cfg = self.conn.config
-        maze.check_extent(self.conn.unique_range())  # the grid code must be unique over it
+        from gridbot.errors import WorldError
+
+        try:  # the grid code must be unique over the world
+            maze.check_extent(self.conn.unique_range())
+        except WorldError as exc:
+            raise WorldError(
+                f"{exc}; connectome.grid.spacings {list(cfg.grid.spacings)} give that range "
+                "(their least common multiple). A larger world needs a coarser GC module, "
+                "e.g. grid.spacings [0.25, 0.7, 1.0, 7.0, 35.0] with place.layer_weights "
+                "[0, 0.2, 0.2, 0.6, 0] (35 m; experimental, docs/connectome.md)"
+            ) from None
         self.base = MazeWorld(
             maze, seed=derive_int(seed, "world"), odometry=protocol.odometry.model(), scan=scan
         )

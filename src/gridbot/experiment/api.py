@@ -20,6 +20,8 @@ from gridbot.experiment.rundata import RunData
 
 
 def _world(world: Any):
+    import math
+
     from gridbot.world import Maze
 
     if world is None:
@@ -27,7 +29,7 @@ def _world(world: Any):
     if isinstance(world, Maze):
         return world
     if isinstance(world, str | Path):
-        return Maze.from_yaml(world)
+        return Maze.from_yaml(world, max_extent=math.inf)  # the run checks its grid code
     raise ConfigTypeError(
         f"run: world must be a Maze, a world file (YAML or ROS map YAML) or None for the "
         f"default double T-maze (got {type(world).__name__})"

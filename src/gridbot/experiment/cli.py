@@ -10,6 +10,7 @@ a DIR that holds anything is refused unless ``--force`` (see
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 
@@ -173,7 +174,7 @@ def main(args: argparse.Namespace) -> int:
         if args.stages or args.start:
             raise ValidationError("--stages and --start go with --load-map RUN")
         protocol, connectome_config = protocol_and_config(args)
-        maze = Maze.from_yaml(args.world) if args.world else Maze.default()
+        maze = Maze.from_yaml(args.world, max_extent=math.inf) if args.world else Maze.default()
     args.seed = 1 if args.seed is None else args.seed
     seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
     if args.out:  # checked before anything is built or written

@@ -19,6 +19,7 @@ The learned network is restored from the run's last checkpoint (no MuJoCo needed
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -119,7 +120,7 @@ class RunData:
     def maze(self):
         from gridbot.world import Maze
 
-        return Maze.from_yaml(self.out / "world.yaml")
+        return Maze.from_yaml(self.out / "world.yaml", max_extent=math.inf)  # accepted by the run
 
     @property
     def report(self) -> dict | None:
