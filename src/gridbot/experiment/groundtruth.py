@@ -2,7 +2,11 @@
 
 Nothing here is ever shown to the network or the decision module. The ray caster works on
 the world's wall boxes (:func:`gridbot.world.geometry.rects`) with the slab method,
-vectorised over points, rays and walls (chunked over points to bound memory).
+vectorised over points, rays and walls (chunked over points to bound memory). The points
+are cut into square tiles and each tile is cast only against the walls whose bounding box
+comes within ``max_range`` of it: exact (a farther wall can only give a distance beyond
+``max_range``, which reads ``inf`` anyway), and what keeps a SLAM map of hundreds of boxes
+cheap to score.
 """
 
 from __future__ import annotations
@@ -24,9 +28,32 @@ def ray_distances(
     ang = np.broadcast_to(ang, (len(p), ang.shape[-1]))
     r = geometry.rects(maze)
     out = np.full(ang.shape, np.inf)
-    chunk = max(1, 2_000_000 // max(1, ang.shape[1] * len(r.half_length)))
-    for i in range(0, len(p), chunk):
-        out[i : i + chunk] = _cast(r, p[i : i + chunk], ang[i : i + chunk])
+    if not len(p):
+        return out
+    ext = (
+        np.abs(r.direction) * r.half_length[:, None] + np.abs(r.normal) * r.half_thickness[:, None]
+    )
+    lo, hi = r.centre - ext, r.centre + ext  # the walls' bounding boxes
+    reach = float(max_range) if np.isfinite(max_range) else np.inf
+    side = max(0.5, min(reach, 2.0)) if np.isfinite(reach) else np.inf
+    if np.isfinite(side):
+        key = np.floor((p - p.min(axis=0)) / side).astype(np.int64)
+        _, tile = np.unique(key, axis=0, return_inverse=True)
+        tile = tile.reshape(-1)
+    else:
+        tile = np.zeros(len(p), np.int64)
+    order = np.argsort(tile, kind="stable")
+    bounds = np.flatnonzero(np.diff(tile[order])) + 1
+    for idx in np.split(order, bounds):
+        q = p[idx]
+        near = np.all((lo <= q.max(axis=0) + reach) & (hi >= q.min(axis=0) - reach), axis=1)
+        if not near.any():
+            continue
+        sub = geometry.Rects(r.centre[near], r.direction[near], r.half_length[near],
+                             r.half_thickness[near])  # fmt: skip
+        chunk = max(1, 2_000_000 // max(1, ang.shape[1] * int(near.sum())))
+        for i in range(0, len(idx), chunk):
+            out[idx[i : i + chunk]] = _cast(sub, q[i : i + chunk], ang[idx[i : i + chunk]])
     out[out > max_range] = np.inf
     return out
 
