@@ -1,3 +1,4 @@
+import h5py
 import pytest
 
 from gridbot.experiment.protocol import Protocol, Stage
@@ -16,3 +17,19 @@ def tiny_protocol() -> Protocol:
         weight_snapshot_every_s=5.0,
         progress_every_s=100.0,
     )
+
+
+@pytest.fixture
+def read_datasets():
+    """``read_datasets(path)``: every dataset of an HDF5 recording, by name (for comparing
+    two recordings dataset by dataset)."""
+
+    def read(path):
+        out = {}
+        with h5py.File(path) as f:
+            f.visititems(
+                lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None
+            )
+        return out
+
+    return read

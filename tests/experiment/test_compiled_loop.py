@@ -3,7 +3,6 @@ report (but for wall-clock fields) and the same recording, dataset by dataset.""
 
 import dataclasses
 
-import h5py
 import numpy as np
 import pytest
 
@@ -12,15 +11,6 @@ from gridbot.experiment.run import Run
 from gridbot.world import Maze
 
 TIMING = ("wall_seconds", "real_time_factor")
-
-
-def _datasets(path):
-    out = {}
-    with h5py.File(path) as f:
-        f.visititems(
-            lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None
-        )
-    return out
 
 
 def _both(tmp_path, protocol, seed=2):
@@ -56,12 +46,12 @@ STAGES = (
     ],
     ids=["default", "noise+dead-fov+30Hz+scans", "wheel"],
 )
-def test_compiled_loop_equals_the_python_loop(tmp_path, protocol):
+def test_compiled_loop_equals_the_python_loop(tmp_path, protocol, read_datasets):
     reps = _both(tmp_path, protocol)
     assert reps["compiled"] == reps["python"]
     assert reps["python"]["stages"][0]["distance_m"] > 0.3  # it drove
-    a = _datasets(tmp_path / "python" / "recording.h5")
-    b = _datasets(tmp_path / "compiled" / "recording.h5")
+    a = read_datasets(tmp_path / "python" / "recording.h5")
+    b = read_datasets(tmp_path / "compiled" / "recording.h5")
     assert a.keys() == b.keys()
     for name in a:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)

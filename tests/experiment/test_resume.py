@@ -12,16 +12,7 @@ from gridbot.world import Maze
 TIMING = ("wall_seconds", "real_time_factor")
 
 
-def _datasets(path):
-    out = {}
-    with h5py.File(path) as f:
-        f.visititems(
-            lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None
-        )
-    return out
-
-
-def test_kill_and_resume_matches_uninterrupted(tmp_path, tiny_protocol):
+def test_kill_and_resume_matches_uninterrupted(tmp_path, tiny_protocol, read_datasets):
     maze = Maze.default()
     a = Run(tmp_path / "a", maze, tiny_protocol, seed=3, progress=False)
     rep_a = a.execute()
@@ -40,7 +31,8 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path, tiny_protocol):
         ja.pop(k), jb.pop(k)
     assert ja == jb
     assert rep_b["status"] == "complete"
-    da, db = _datasets(tmp_path / "a" / "recording.h5"), _datasets(tmp_path / "b" / "recording.h5")
+    da = read_datasets(tmp_path / "a" / "recording.h5")
+    db = read_datasets(tmp_path / "b" / "recording.h5")
     assert da.keys() == db.keys()
     for name in da:
         np.testing.assert_array_equal(da[name], db[name], err_msg=name)

@@ -30,18 +30,12 @@ def ray_distances(
     out = np.full(ang.shape, np.inf)
     if not len(p):
         return out
-    ext = (
-        np.abs(r.direction) * r.half_length[:, None] + np.abs(r.normal) * r.half_thickness[:, None]
-    )
-    lo, hi = r.centre - ext, r.centre + ext  # the walls' bounding boxes
-    reach = float(max_range) if np.isfinite(max_range) else np.inf
-    side = max(0.5, min(reach, 2.0)) if np.isfinite(reach) else np.inf
-    if np.isfinite(side):
-        key = np.floor((p - p.min(axis=0)) / side).astype(np.int64)
-        _, tile = np.unique(key, axis=0, return_inverse=True)
-        tile = tile.reshape(-1)
-    else:
-        tile = np.zeros(len(p), np.int64)
+    corners = geometry.wall_corners(maze)
+    lo, hi = corners.min(axis=1), corners.max(axis=1)  # the walls' bounding boxes
+    reach = float(max_range)
+    side = min(max(reach, 0.5), 2.0)  # tiles of 0.5-2 m
+    key = np.floor((p - p.min(axis=0)) / side).astype(np.int64)
+    tile = np.unique(key, axis=0, return_inverse=True)[1].reshape(-1)
     order = np.argsort(tile, kind="stable")
     bounds = np.flatnonzero(np.diff(tile[order])) + 1
     for idx in np.split(order, bounds):

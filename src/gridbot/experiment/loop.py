@@ -56,6 +56,14 @@ def _clock(clk, buf):  # pragma: no cover
     return buf[0] * 1_000_000_000 + buf[1]
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _lap(clk, buf, tm, part, t0):  # pragma: no cover
+    """Add the time since ``t0`` to part ``part`` of ``tm``; returns now (the next t0)."""
+    t1 = _clock(clk, buf)
+    tm[part] += t1 - t0
+    return t1
+
+
 @njit(cache=True, nogil=True)
 def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_every, near_m,
                  fns, R):  # fmt: skip  # pragma: no cover
@@ -118,9 +126,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
                            vw[0], vw[1],
                            raw_scan, raw_colour, odometry)  # fmt: skip
         if timing:
-            t1 = _clock(clk, tbuf)
-            tm[0] += t1 - t0
-            t0 = t1
+            t0 = _lap(clk, tbuf, tm, 0, t0)
         for i in range(raw_scan.size):  # the stage's faults: dead sectors, vision off
             if not vision or (use_mask and mask[i]):
                 scan[i], colour[i] = np.nan, -1
@@ -129,17 +135,13 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odometry[0],
                odometry[1], vw[2])  # fmt: skip
         if timing:
-            t1 = _clock(clk, tbuf)
-            tm[1] += t1 - t0
-            t0 = t1
+            t0 = _lap(clk, tbuf, tm, 1, t0)
         v, w, bad = network_tick(fb, ib, bb, im, fm, bi, bf, types, events)
         if bad >= 0:
             cnt[C_ERROR] = bad + 1
             return
         if timing:
-            t1 = _clock(clk, tbuf)
-            tm[2] += t1 - t0
-            t0 = t1
+            t0 = _lap(clk, tbuf, tm, 2, t0)
         activity(bb, bi, types, near_left, near_right, act)
         h = heading_deg(fb, bb, bi) if (not st[cd.S_INIT] and kind != cd.KIND_EXPLORE) else 0.0
         sdc = bb[s_spk + sdc0 : s_spk + sdc0 + n_sdc]
@@ -147,9 +149,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
         vw[2] = cd.decide(kind, p, st, srng, act, sdc, bc, h, tick, drive, clear, scratch)
         vw[0], vw[1] = v, w
         if timing:
-            t1 = _clock(clk, tbuf)
-            tm[3] += t1 - t0
-            t0 = t1
+            t0 = _lap(clk, tbuf, tm, 3, t0)
         # recording (RunRecording.tick): the true pose is ground truth for analysis only
         x, y, hh = qbuf[0], qbuf[1], qbuf[2]
         hw = (hh + math.pi) % (2 * math.pi) - math.pi
@@ -188,9 +188,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
                 fr_colour[k, i] = colour[i]
             cnt[C_FRAMES] = k + 1
         if timing:
-            t1 = _clock(clk, tbuf)
-            tm[4] += t1 - t0
-            t0 = t1
+            t0 = _lap(clk, tbuf, tm, 4, t0)
         # scoring (Scorer.tick)
         if not vision:
             tp, fp, fn = _blind_agreement(math.degrees(hw), ray_deg, raw_scan, near_m, bc)
@@ -204,9 +202,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_ever
                     sample_bc[q, j] = bc[j]
                 cnt[C_SAMPLES] = q + 1
         if timing:
-            t1 = _clock(clk, tbuf)
-            tm[5] += t1 - t0
-            t0 = t1
+            t0 = _lap(clk, tbuf, tm, 5, t0)
         cnt[C_TICK] = tick + 1
 
 

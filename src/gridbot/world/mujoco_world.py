@@ -27,7 +27,7 @@ from gridbot.world.model import Maze, Pose
 from gridbot.world.observation import Observation, ScanConfig, frame_due
 from gridbot.world.odometry import NoNoise, OdometryNoise
 from gridbot.world.raycast import RayGrid
-from gridbot.world.wheels import WheelOdometry, measure, start_counts
+from gridbot.world.wheels import WheelOdometry, measure
 
 
 class MazeWorld:
@@ -96,7 +96,6 @@ class MazeWorld:
         self.odometry_state = np.zeros(0)
         if self._wheel_params.size:
             self.odometry_state = self.odometry_noise.initial_state(self.rng)
-            start_counts(self.odometry_state, self.rng, self.odometry_noise.count_jitter)
         self.tick = 0
         self._collisions: list[int] = []
         self.max_penetration = 0.0

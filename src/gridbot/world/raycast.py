@@ -62,24 +62,22 @@ class RayGrid:
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _slab(o, d, h, lo, hi):  # pragma: no cover
+    """Clip the ray's ``[lo, hi]`` to one slab ``|o + t d| <= h`` (``lo > hi``: a miss)."""
+    if d == 0.0:
+        if abs(o) > h:
+            return np.inf, -np.inf
+        return lo, hi
+    a, b = (-h - o) / d, (h - o) / d
+    return max(lo, min(a, b)), min(hi, max(a, b))
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _box(px, py, dx, dy, cx, cy, ux, uy, vx, vy, hu, hv):  # pragma: no cover
     """Distance along the unit ray from ``p`` to the box (inf for a miss)."""
     rx, ry = px - cx, py - cy
-    ou, ov = rx * ux + ry * uy, rx * vx + ry * vy
-    du, dv = dx * ux + dy * uy, dx * vx + dy * vy
-    lo, hi = -np.inf, np.inf
-    if du == 0.0:
-        if abs(ou) > hu:
-            return np.inf
-    else:
-        a, b = (-hu - ou) / du, (hu - ou) / du
-        lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
-    if dv == 0.0:
-        if abs(ov) > hv:
-            return np.inf
-    else:
-        a, b = (-hv - ov) / dv, (hv - ov) / dv
-        lo, hi = max(lo, min(a, b)), min(hi, max(a, b))
+    lo, hi = _slab(rx * ux + ry * uy, dx * ux + dy * uy, hu, -np.inf, np.inf)
+    lo, hi = _slab(rx * vx + ry * vy, dx * vx + dy * vy, hv, lo, hi)
     if lo <= hi and hi >= 0.0:
         return max(lo, 0.0)
     return np.inf
@@ -129,6 +127,17 @@ def cast(px, py, dx, dy, rmax, ray_id, gp, ptr, idx, centre, axis_u, axis_v, hal
     return best, col
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _reading(d, k, rmin, r, out_range, out_colour):  # pragma: no cover
+    """Ray ``r``'s reading with LaserScan semantics (see :func:`scan`)."""
+    if d == np.inf:
+        out_range[r], out_colour[r] = np.inf, -1
+    elif d < rmin:
+        out_range[r], out_colour[r] = np.nan, -1
+    else:
+        out_range[r], out_colour[r] = d, k
+
+
 @njit(cache=True, nogil=True)
 def scan(px, py, heading, local, rmin, rmax, ray0, gp, ptr, idx, centre, axis_u, axis_v,
          half, colour, stamp, out_range, out_colour):  # fmt: skip  # pragma: no cover
@@ -142,12 +151,7 @@ def scan(px, py, heading, local, rmin, rmax, ray0, gp, ptr, idx, centre, axis_u,
         dy = local[r, 0] * s + local[r, 1] * c
         d, k = cast(px, py, dx, dy, rmax, ray0 + r + 1, gp, ptr, idx, centre, axis_u, axis_v,
                     half, colour, stamp)  # fmt: skip
-        if d == np.inf:
-            out_range[r], out_colour[r] = np.inf, -1
-        elif d < rmin:
-            out_range[r], out_colour[r] = np.nan, -1
-        else:
-            out_range[r], out_colour[r] = d, k
+        _reading(d, k, rmin, r, out_range, out_colour)
 
 
 @njit(cache=True, nogil=True)
@@ -157,9 +161,4 @@ def cast_dirs(px, py, dirs, rmin, rmax, ray0, gp, ptr, idx, centre, axis_u, axis
     for r in range(dirs.shape[0]):
         d, k = cast(px, py, dirs[r, 0], dirs[r, 1], rmax, ray0 + r + 1, gp, ptr, idx, centre,
                     axis_u, axis_v, half, colour, stamp)  # fmt: skip
-        if d == np.inf:
-            out_range[r], out_colour[r] = np.inf, -1
-        elif d < rmin:
-            out_range[r], out_colour[r] = np.nan, -1
-        else:
-            out_range[r], out_colour[r] = d, k
+        _reading(d, k, rmin, r, out_range, out_colour)

@@ -106,13 +106,18 @@ class WheelOdometry(OdometryNoise):
         return p
 
     def initial_state(self, rng: np.random.Generator) -> np.ndarray:
-        """A run's scale errors and gyro bias, drawn from the odometry stream."""
+        """A run's scale errors and gyro bias, drawn from the odometry stream, and the
+        encoders' first reading at rest (wheel angles 0): the counts the first tick's
+        difference is taken from."""
         s = np.zeros(STATE_SIZE)
         n = rng.standard_normal(4)
         s[S_SCALE_L] = 1.0 + self.scale_sigma * n[0]
         s[S_SCALE_R] = 1.0 + self.scale_sigma * n[1]
         s[S_TRACK] = 1.0 + self.track_sigma * n[2]
         s[S_BIAS] = self.gyro_bias_sigma_dps * DEG * n[3] if self.gyro else 0.0
+        j = rng.standard_normal(2)
+        s[S_COUNT_L] = math.floor(self.count_jitter * j[0])
+        s[S_COUNT_R] = math.floor(self.count_jitter * j[1])
         return s
 
 
@@ -145,11 +150,3 @@ def measure(p, s, v_body, w_body, v_cmd, w_cmd, contact, rng):  # pragma: no cov
     else:
         w = (dr - dl) / (track * dt)
     return v, w
-
-
-def start_counts(state: np.ndarray, rng: np.random.Generator, jitter: float) -> None:
-    """The first reading at rest (wheel angles 0): the counts the first tick's difference
-    is taken from."""
-    j = rng.standard_normal(2)
-    state[S_COUNT_L] = math.floor(jitter * j[0])
-    state[S_COUNT_R] = math.floor(jitter * j[1])
