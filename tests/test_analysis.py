@@ -52,3 +52,52 @@ def test_field_analysis_runs(capsys):
     assert main(["analyse", "fields", "--learn", "3", "--resolution", "0.1"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].endswith("m2)") and len(out) == 3 + len(fields.CANDIDATES)
+
+
+@pytest.fixture(scope="module")
+def seeing_run(tmp_path_factory):
+    """70 robot-seconds of wall-follow with the camera's frames recorded (default maze,
+    shipped defaults, ideal odometry)."""
+    from gridbot.experiment.loop.run import Run
+    from gridbot.experiment.protocol import Protocol
+    from gridbot.world import Maze
+
+    protocol = Protocol.from_dict(
+        {
+            "stages": [{"name": "wall_follow", "seconds": 70.0, "strategy": "wall_follow"}],
+            "checkpoint_every_s": 35.0,
+            "weight_snapshot_every_s": 35.0,
+            "record_scan": True,
+        }
+    )
+    out = tmp_path_factory.mktemp("seeing") / "run"
+    Run(out, Maze.default(), protocol, seed=4, progress=False).execute()
+    return out
+
+
+def test_the_offline_compass_holds_a_drifting_heading(seeing_run, finished_run, capsys):
+    """A 0.1 deg/s gyro bias drifts dead reckoning 7 degrees in 70 s; the chord compass,
+    correcting from the recorded scans, holds it to under half of that (its 95th
+    percentile under 2 degrees); exact odometry stays within a degree under it."""
+    from gridbot.analysis import compass
+
+    out = compass.replay(seeing_run, bias_deg_s=0.1)
+    (wf,) = out["stages"]
+    assert wf["dead_reckoning_max_deg"] >= 6.5
+    assert wf["compass_max_deg"] <= 0.5 * wf["dead_reckoning_max_deg"]
+    assert wf["compass_p95_deg"] <= 2.0 and abs(wf["compass_final_deg"]) <= 1.0
+    assert out["frames_read"] >= 0.9 and out["corrections"] > 0
+    assert {0, 90, 180, 270} & set(out["learned_bins"])  # the maze's wall normals
+    exact = compass.replay(seeing_run)["stages"][0]
+    # at most one tick's turn (1 rad/s x 10 ms): the table's heading is the tick's end
+    assert exact["dead_reckoning_max_deg"] <= 0.6 and exact["compass_max_deg"] <= 1.0
+    noisy = compass.replay(seeing_run, bias_deg_s=0.1, depth_noise="d435", seed=1)
+    assert noisy["stages"][0]["compass_max_deg"] < wf["dead_reckoning_max_deg"]
+    lines = compass.replay(seeing_run, compass.CompassConfig(front="lines"), bias_deg_s=0.1)
+    assert lines["stages"][0]["compass_max_deg"] < wf["dead_reckoning_max_deg"]
+    assert main(["analyse", "compass", str(seeing_run), "--bias", "0.1"]) == 0
+    assert "wall_follow: heading error max / p95" in capsys.readouterr().out
+    with pytest.raises(ValidationError, match="recorded no scans"):
+        compass.replay(finished_run)
+    with pytest.raises(ValidationError, match="CompassConfig.front"):
+        compass.CompassConfig(front="hough")

@@ -45,6 +45,10 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
         "place-field size and uniqueness of GC -> PC readouts",
     ),
     ("analyse", "table"): ("gridbot.analysis.table", "one markdown table of finished runs"),
+    ("analyse", "compass"): (
+        "gridbot.analysis.compass",
+        "an offline heading compass on a run's recorded scans (not the network)",
+    ),
 }
 
 GROUP_HELP = {

@@ -223,3 +223,34 @@ def test_not_a_bag(tmp_path, capsys):
     assert "is not a readable ROS bag" in capsys.readouterr().err
     assert main(["map", str(tmp_path / "none"), "--out", str(tmp_path / "o")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_a_drifting_bag_comes_out_corrected_with_the_anchoring(tmp_path, capsys):
+    """A run whose gyro reads 0.1 deg/s off, exported with its scans: replayed, the
+    paper's network drifts as the bag's odometry does; with ``anchoring`` its decoded
+    heading and position stay on the run's true path."""
+    from gridbot.experiment.loop.run import Run
+    from gridbot.experiment.protocol import Protocol
+    from gridbot.export import export
+    from gridbot.world import Maze
+
+    protocol = Protocol.from_dict({
+        "stages": [{"name": "wall_follow", "seconds": 90.0, "strategy": "wall_follow"}],
+        "odometry": {"kind": "systematic", "bias_omega": float(np.radians(0.1))},
+        "checkpoint_every_s": 45.0, "record_scan": True})  # fmt: skip
+    run = tmp_path / "run"
+    Run(run, Maze.default(), protocol, seed=3, progress=False).execute()
+    mcap = tmp_path / "run.mcap"
+    export(run, {"mcap": mcap})
+    cfg = tmp_path / "anchoring.yaml"
+    cfg.write_text("connectome:\n  anchoring: {enabled: true}\n")
+    true = RunData(run).table
+    err = {}
+    for name, extra in (("off", []), ("on", ["--config", str(cfg)])):
+        out = tmp_path / name
+        assert main(["map", str(mcap), "--out", str(out), "--no-figures", *extra]) == 0
+        ticks, dec = RunData(out).decoded()
+        err[name] = np.abs((dec[:, 2] - true[ticks, 2] + 180) % 360 - 180)
+    capsys.readouterr()
+    assert err["off"].max() >= 8.0  # the bag's gyro, integrated
+    assert err["on"].max() <= 0.3 * err["off"].max() and err["on"][-100:].max() <= 2.0

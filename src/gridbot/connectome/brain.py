@@ -19,6 +19,10 @@ import numpy as np
 
 from gridbot.connectome import decode
 from gridbot.connectome.activity import Activity
+from gridbot.connectome.anchoring import (
+    anchor_params,
+    sense_walls,
+)
 from gridbot.connectome.connectome import Connectome
 from gridbot.connectome.encode import Encoder, EncoderStats
 from gridbot.connectome.grid import cell_index
@@ -81,8 +85,14 @@ class Brain:
         self._fine = cfg.head_direction.fine_steps - 1  # extra rotation counter pairs
         ports = ("speed", "rot", "sbc", "gdc", "sdc", "sdc_race")
         ports += ("rot_fine",) if self._fine else ()
+        self._anchoring = "wnb" in b.pop_slices  # the wall compass (anchoring.enabled)
+        ports += ("wnb",) if self._anchoring else ()
+        ports += ("ewd",) if "ewd" in b.pop_slices else ()
         self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc", *ports)}
         self._ext = b.ext  # live view of the engine's external currents (input ports)
+        start = b.pop_slices["wnb"].start if self._anchoring else 0
+        walls = b.pop_slices["ewd"].start if "ewd" in b.pop_slices else -1
+        self.anchor = anchor_params(cfg, start, self.encoder.ray_angles_deg, walls)
         self._spiked = b.spiked
         deg_max = 360.0 / cfg.head_direction.n_cells
         self._omega_max = min(cfg.motor.max_omega, math.radians(deg_max) / cfg.dt)
@@ -200,6 +210,14 @@ class Brain:
         d, rot, dd, rec = self._inputs(odometry, decision_drive, recruit_drive)
         st = self.conn.config.step
         out = {"rot_fine": np.tile(rot, self._fine)} if self._fine else {}
+        if self._anchoring:
+            scan_f = np.asarray(scan, dtype=float)
+            enc._check(scan_f, "scan")
+            ext = np.zeros(self._ext.size)
+            sense_walls(ext, self.anchor, scan_f)
+            for port in ("wnb", "ewd"):
+                if port in self._sl:
+                    out[port] = ext[self._sl[port]]
         return out | {
             "speed": d,
             "rot": rot,
@@ -237,6 +255,8 @@ class Brain:
             ext[sl["rot_fine"]].reshape(-1, 2)[:] = rot
         enc.scan_into(scan, ext[sl["sbc"]])
         enc.colour_into(colour, scan, ext[sl["gdc"]])
+        if self._anchoring:
+            sense_walls(ext, self.anchor, np.asarray(scan, dtype=float))
         np.multiply(dd, st.drive_gain, out=ext[sl["sdc_race"]])
         np.multiply(dd, st.hold_drive, out=ext[sl["sdc"]])
         ext[self._i_relay1] = rec

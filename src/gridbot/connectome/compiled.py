@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
+from gridbot.connectome.anchoring import sense_walls
 from gridbot.connectome.decode import _combine, _phases
 from gridbot.connectome.encode import BAD_FACTOR
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
@@ -101,6 +102,7 @@ class CompiledBrain:
         self.drive = np.zeros(cfg.step.n_directions)
         self.phases = np.zeros((len(conn.gc_layers), 2))
         self.xy = np.zeros(2)
+        self.anchor = np.ascontiguousarray(brain.anchor)
         self.pull()
 
     def pull(self) -> None:
@@ -142,18 +144,19 @@ class CompiledBrain:
         return (self.fb, self.ib, self.bb, self.im, self.fm, self.bi, self.bf, self.search,
                 self.in_fov, self.offset, self.stats, self.types, self.events, self.drive,
                 self.near_left, self.near_right, self.gc_width, self.gc_spacing, self.phases,
-                self.xy)  # fmt: skip
+                self.xy, self.anchor)  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
 def brain_step(fb, ib, bb, im, fm, bi, bf, search, in_fov, offset, stats, types, events,
-               drive, near_left, near_right, gc_width, gc_spacing, phases, xy, scan, colour,
-               odo_v, odo_w, recruit):  # fmt: skip  # pragma: no cover
+               drive, near_left, near_right, gc_width, gc_spacing, phases, xy, anchor, scan,
+               colour, odo_v, odo_w, recruit):  # fmt: skip  # pragma: no cover
     """One tick of ``Brain.step`` (``drive`` holds the decision drive); returns
     ``(v, omega, bad)``: the motor command and -1, or the first neuron whose input was
     not finite (nothing was changed then)."""
     encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v, odo_w,
            recruit)  # fmt: skip
+    sense_walls(fb[bi[BI_EXT] :], anchor, scan)
     return network_tick(fb, ib, bb, im, fm, bi, bf, types, events)
 
 

@@ -13,6 +13,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
+from gridbot.connectome.anchoring_config import AnchoringConfig
 from gridbot.connectome.sections import (
     BorderConfig,
     GoalConfig,
@@ -38,6 +39,7 @@ _SECTIONS: dict[str, type] = {
     "goal": GoalConfig,
     "step": StepConfig,
     "motor": MotorConfig,
+    "anchoring": AnchoringConfig,
 }
 
 
@@ -58,6 +60,7 @@ class ConnectomeConfig:
     goal: GoalConfig = field(default_factory=GoalConfig)
     step: StepConfig = field(default_factory=StepConfig)
     motor: MotorConfig = field(default_factory=MotorConfig)
+    anchoring: AnchoringConfig = field(default_factory=AnchoringConfig)
 
     @property
     def dt(self) -> float:

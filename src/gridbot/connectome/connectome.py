@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gridbot.connectome.anchoring import add_anchoring
 from gridbot.connectome.config import ConnectomeConfig
 from gridbot.connectome.goal import add_goal
 from gridbot.connectome.grid import add_grid, disc_offsets, gc_names
@@ -71,6 +72,9 @@ class Connectome:
             layers[3] = Layer("sensory", layers[3].populations + learning, "SBC, ABC, BC")
         layers.append(Layer("goal", tuple(add_goal(net, cfg)), "GDC, GoalC"))
         layers.append(Layer("motor", tuple(add_motor(net, cfg)), "SDC, HD8/HD36, LMC, AMC"))
+        anchoring = tuple(add_anchoring(net, cfg))
+        if anchoring:  # a departure from the paper, off by default
+            layers.append(Layer("anchoring", anchoring, "wall compass (not in the paper)"))
         self.network = net
         self.layers: dict[str, Layer] = {lay.name: lay for lay in layers}
         # ---- index maps

@@ -169,12 +169,13 @@ def map_source(source: str | Path) -> tuple[Path, str]:
 
 
 def from_map(source: str | Path, *, stages: Any = None, world: Any = None, start: Any = None,
-             seed: int | None = None) -> dict:  # fmt: skip
+             seed: int | None = None, kidnap: bool = False) -> dict:  # fmt: skip
     """What a run started from a saved map needs: ``source`` is a run folder, optionally
     ``FOLDER:STAGE`` (default: its last stage with vision); ``stages`` the stage names of
     the source's protocol to run (default: those after the map's); ``world`` another
     world and ``start`` another start pose ``(x, y, heading_deg)`` (the brain's bumps move
-    there, what it learned stays); ``seed`` (default: the source's). Returns the keyword
+    there, what it learned stays; with ``kidnap`` they stay where the map left them, so the
+    brain believes it is still there); ``seed`` (default: the source's). Returns the keyword
     arguments of :class:`~gridbot.experiment.loop.run.Run` plus ``start_from``."""
     import dataclasses
     import math
@@ -221,6 +222,8 @@ def from_map(source: str | Path, *, stages: Any = None, world: Any = None, start
             f"--load-map {text}: no stage left to run after {stage!r}; name them with --stages"
         )
     maze = _world(world) if world is not None else data.maze
+    if kidnap and start is None:
+        raise ValidationError("from_map: kidnap needs start, the pose the robot is carried to")
     if start is not None:
         x, y, h = pose_arg("--start", start)
         _check_start(maze, x, y, h)
@@ -234,6 +237,7 @@ def from_map(source: str | Path, *, stages: Any = None, world: Any = None, start
         "start_from": {
             "agent": state["agent"],
             "exact": world is None and start is None,
+            "kidnap": bool(kidnap),
             "source": str(data.out),
             "stage": stage,
         },  # fmt: skip

@@ -50,6 +50,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--seed", type=int, default=1, help="run seed")
     parser.add_argument(
+        "--config",
+        metavar="FILE",
+        default=None,
+        help="YAML with a connectome: section (e.g. anchoring: {enabled: true})",
+    )
+    parser.add_argument(
         "--loop",
         choices=["compiled", "python"],
         default="compiled",
@@ -102,6 +108,20 @@ def _wrap_python_loop(run, totals: dict) -> None:
     timed(run.scorer, "tick", "scoring")
 
 
+def _connectome(path):
+    """The ``connectome:`` section of a ``--config`` file (None: the default)."""
+    if path is None:
+        return None
+    from gridbot.connectome import ConnectomeConfig
+    from gridbot.errors import ValidationError, check_keys, read_yaml
+
+    doc = read_yaml(Path(path)) or {}
+    if not isinstance(doc, dict):
+        raise ValidationError(f"{path}: the top level must be a mapping (connectome:)")
+    check_keys(f"gridbot bench run --config {path}", doc, ["connectome"])
+    return ConnectomeConfig.from_dict(doc.get("connectome"), where=f"{path}: connectome")
+
+
 def bench_run(args: argparse.Namespace) -> dict:
     from dataclasses import replace
 
@@ -111,9 +131,11 @@ def bench_run(args: argparse.Namespace) -> dict:
     from gridbot.world import Maze
 
     protocol = replace(Protocol.quick() if args.quick else Protocol.paper(), loop=args.loop)
+    connectome = _connectome(getattr(args, "config", None))
     tmp = Path(tempfile.mkdtemp(prefix="gridbot-bench-"))
     try:
-        run = Run(tmp / "run", Maze.default(), protocol, args.seed, progress=False)
+        run = Run(tmp / "run", Maze.default(), protocol, args.seed, connectome_config=connectome,
+                  progress=False)  # fmt: skip
         run.timing = True
         totals: dict = {}
         if args.loop == "python":
@@ -152,6 +174,7 @@ def bench_run(args: argparse.Namespace) -> dict:
         "protocol": "quick" if args.quick else "paper",
         "loop": args.loop,
         "seed": args.seed,
+        "config": getattr(args, "config", None),
         "ticks": ticks,
         "robot_seconds": rep["robot_seconds"],
         "wall_seconds": round(loop_s, 3),

@@ -77,6 +77,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "(the brain re-anchors its position code; what it learned stays)",
     )
     parser.add_argument(
+        "--kidnap",
+        action="store_true",
+        help="with --load-map and --start: carry the robot to --start without telling the "
+        "brain, which keeps the pose the map left it in (a kidnap: does the anchoring snap "
+        "onto a wrong place?)",
+    )
+    parser.add_argument(
         "--resume",
         metavar="DIR",
         help="continue the stopped run (or batch of seeds) in DIR; a finished run is left as it is",
@@ -231,8 +238,12 @@ def check_arguments(args: argparse.Namespace) -> None:
             )
         if args.start is not None:
             pose_arg("--start", args.start)
-    elif args.stages or args.start:
-        raise ValidationError("--stages and --start go with --load-map RUN")
+        if getattr(args, "kidnap", False) and args.start is None:
+            raise ValidationError(
+                "--kidnap: give the pose the robot is carried to, --start X,Y,DEG"
+            )
+    elif args.stages or args.start or getattr(args, "kidnap", False):
+        raise ValidationError("--stages, --start and --kidnap go with --load-map RUN")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -265,7 +276,7 @@ def main(args: argparse.Namespace) -> int:
         from gridbot.experiment.api import from_map
 
         m = from_map(args.load_map, stages=args.stages, world=args.world, start=args.start,
-                     seed=args.seed)  # fmt: skip
+                     seed=args.seed, kidnap=getattr(args, "kidnap", False))  # fmt: skip
         protocol, connectome_config, maze = m["protocol"], m["connectome_config"], m["maze"]
         args.seed, start_from = m["seed"], m["start_from"]
     else:

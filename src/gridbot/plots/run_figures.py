@@ -158,7 +158,9 @@ def plot_raster(
     cell index in the layer, number of cells)``."""
     ax = _ax(ax, (9, 10))
     layers = list(spikes_by_layer.items())
-    heights = row_heights([n for _, (_, _, n) in layers], min_share)
+    # more layers than min_share leaves room for (the anchoring's): each gets less
+    share = min(min_share, 0.9 / max(len(layers), 1))
+    heights = row_heights([n for _, (_, _, n) in layers], share)
     fig = ax.get_figure()
     points = max(ax.get_position().height * fig.get_size_inches()[1] * 72, 1.0)
     least = 1.2 * heights.sum() / points  # a mark at least 1.2 pt tall, even in a 500-row band
@@ -216,7 +218,7 @@ def _quote(values: np.ndarray, unit: str) -> str:
 def plot_errors(
     t, heading_err, pos_err, clearance=None, axes=None, collisions_s=None, *,
     stages: Sequence[StageTimes] = (), odometry: str | None = None,
-    heading_floor_deg: float = 1.0, position_floor_m: float = 0.05,
+    heading_floor_deg: float = 1.0, position_floor_m: float = 0.05, corrections=None,
 ) -> np.ndarray:  # fmt: skip
     """(g) three panels over robot time: heading error (deg), position error (m) with the
     wall ``clearance`` and the wall-contact onsets (``collisions_s``, robot seconds), and
@@ -224,7 +226,8 @@ def plot_errors(
     zero error shows above the spine) and reach at least
     ``heading_floor_deg`` / ``position_floor_m``, so the rounding-level errors of ideal
     odometry read as a flat zero (their size is written in the panel) and a drift of tens of
-    degrees still fits."""
+    degrees still fits. ``corrections``: ``(t_s, net_deg)``, the wall compass's
+    cumulative heading correction, drawn on the heading panel's right axis."""
     if axes is None:
         fig = Figure(figsize=(7.5, 6), layout="constrained")
         axes = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 0.35))
@@ -240,6 +243,20 @@ def plot_errors(
     h.set_ylim(-0.02 * top, top)  # a sliver below 0: an error of ~0 shows above the spine
     h.set_ylabel("heading error (°)")
     h.legend(loc="upper left", fontsize=7)
+    if corrections is not None and len(corrections[0]):
+        ct, net = np.asarray(corrections[0], float) / 60, np.asarray(corrections[1], float)
+        step = max(1, ct.size // 4000)  # a line, not a million points
+        r = h.twinx()
+        r.plot(
+            ct[::step],
+            net[::step],
+            lw=0.8,
+            color="C2",
+            label=f"net heading correction by the wall compass ({net[-1]:+.1f}° at the end)",
+        )
+        r.set_ylabel("net correction (°)", color="C2", fontsize=8)
+        r.tick_params(axis="y", colors="C2", labelsize=7)
+        r.legend(loc="lower right", fontsize=7)  # fmt: skip
     p.plot(t, pos_err, lw=0.6, color="C0", label=_quote(pos_err, " m"))
     top = max(position_floor_m, 1.1 * pos_err.max(initial=0.0))
     if clearance is not None:

@@ -101,7 +101,10 @@ class Run:
         if self.connectome_config is not None:
             cfg["connectome"] = self.connectome_config.to_dict()
         if self.start_from is not None:  # provenance: the saved map this run started from
-            cfg["load_map"] = {k: self.start_from[k] for k in ("source", "stage", "exact")}
+            keys = ("source", "stage", "exact") + (
+                ("kidnap",) if self.start_from.get("kidnap") else ()
+            )
+            cfg["load_map"] = {k: self.start_from[k] for k in keys}
         (self.out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
         self.maze.to_yaml(self.out / "world.yaml")
 
@@ -211,6 +214,8 @@ class Run:
         state = self.start_from["agent"]
         if self.start_from.get("exact", True):
             self.agent.set_base_state(state)
+        elif self.start_from.get("kidnap"):  # carried off: the brain keeps its old pose
+            self.agent.brain.set_state(state["brain"])
         else:  # the brain keeps what it learned; its bumps move to the new start pose
             s = self.maze.start
             xmin, ymin, xmax, ymax = self.maze.bounds()

@@ -23,8 +23,9 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: and standing vs turning in place per stage; 5 adds the wall-follower's laps closed
 #: (boundary_laps, obstacle_laps per stage) and measures boundary_followed on the space the
 #: robot's centre can reach (the v4 figure: boundary_followed_cells). Changelog:
-#: docs/experiment.md
-REPORT_VERSION = 6
+#: docs/experiment.md; 6 reads the decoded position unwrapped; 7 adds the wall compass's
+#: heading corrections per stage (``heading_corrections``: None without ``anchoring``)
+REPORT_VERSION = 7
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -42,6 +43,21 @@ def contacts(data: RunData, counters: Counters) -> dict:
         events = int((np.diff(t) > gap).sum() + 1) if t.size else 0
         out[sp.name] = {"onsets": int(t.size), "events": events,
                         "seconds": counters.contact_ticks.get(sp.name, 0) * data.dt}  # fmt: skip
+    return out
+
+
+def heading_corrections(data: RunData) -> dict:
+    """Per stage, the wall compass's comparator spikes (``anchoring``): ``cw``, ``ccw``
+    and the net rotation charge they gave (``net_deg``, CCW positive); {} without it."""
+    if "hd_cmp" not in data.layers:
+        return {}
+    g = data.connectome_config.anchoring.correction_deg
+    ticks, cells = data.spikes("hd_cmp")
+    out = {}
+    for sp in data.stages:
+        c = cells[(ticks >= sp.start) & (ticks < sp.stop)]
+        cw, ccw = int((c == 0).sum()), int((c == 1).sum())
+        out[sp.name] = {"cw": cw, "ccw": ccw, "net_deg": (ccw - cw) * g}
     return out
 
 
@@ -67,6 +83,7 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
         states = [st["state"] for st in data.checkpoint["strategies"]]
     robot_s = data.n_ticks * data.dt
     protocol = data.protocol
+    corrections = heading_corrections(data)
     return {
         "report_version": REPORT_VERSION,
         "status": status,
@@ -80,6 +97,8 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
                 **path,
                 # the blind strategy's stall reflex (None: the strategy has none)
                 "stall_reflexes": state.get("reflexes", 0 if st.strategy == "blind" else None),
+                # the wall compass's comparator spikes (None: no anchoring)
+                "heading_corrections": corrections.get(sp.name),
                 # the wall-follower's laps closed, read from spikes (None: not a follower)
                 **{
                     k: state.get(k, 0 if st.strategy == "wall_follow" else None)
@@ -217,6 +236,20 @@ def markdown(rep: dict) -> str:
         f"- heading error: final {rep['heading_error_deg']['final']:.2f}°, "
         f"max {rep['heading_error_deg']['max']:.2f}° (with vision "
         f"{_f(rep['heading_error_deg']['max_with_vision'], '.2f')}°)",
+        *(
+            [
+                "- heading corrections by the wall compass (comparator spikes CW / CCW, net): "
+                + "; ".join(
+                    f"{st['name']} {st['heading_corrections']['cw']} / "
+                    f"{st['heading_corrections']['ccw']}, "
+                    f"{st['heading_corrections']['net_deg']:+.1f}°"
+                    for st in rep["stages"]
+                    if st.get("heading_corrections")
+                )
+            ]
+            if any(st.get("heading_corrections") for st in rep["stages"])
+            else []
+        ),
         f"- position error: final {rep['position_error_m']['final']:.3f} m, "
         f"max {rep['position_error_m']['max']:.3f} m (with vision "
         f"{_f(rep['position_error_m']['max_with_vision'])} m)",

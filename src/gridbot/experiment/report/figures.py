@@ -177,8 +177,13 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
     fig = Figure(figsize=(7.5, 6), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 0.35))
     clearance = data.border_near_m - maze.robot.radius
+    corrections = None
+    if "hd_cmp" in data.layers:  # the wall compass's net rotation charge over time
+        c_ticks, cells = data.spikes("hd_cmp")
+        g = data.connectome_config.anchoring.correction_deg
+        corrections = (c_ticks * dt, np.cumsum(np.where(cells == 1, g, -g)))
     plot_errors(ticks * dt, herr, perr, clearance=clearance, axes=axes,
                 collisions_s=data.collisions() * dt, stages=times,
-                odometry=data.protocol.odometry.kind)  # fmt: skip
+                odometry=data.protocol.odometry.kind, corrections=corrections)  # fmt: skip
     _save(fig, errors)
     return paths

@@ -1,0 +1,209 @@
+"""Anchoring, part (a): a wall compass that corrects the head-direction ring from what
+the camera sees (opt-in: ``anchoring.enabled``; off, the connectome is today's exactly).
+
+The paper's network has no correction: its HDC ring integrates odometry alone, so a
+gyro's bias drifts it without bound. This layer anchors the ring to the walls, as
+visual landmarks anchor head-direction cells in rodents (Taube 1990; Knierim, Kudrimoti
+& McNaughton 1995), with the learning rule of Skaggs et al. (1995): what is seen at a
+heading is associated with that heading's cell, and later the same view drives the cell
+it was learned at.
+
+- ``wnb`` (n_hd, input port; **sensory transduction**, as the SBC binning): egocentric
+  wall-normal bearing cells. Each frame, every *chord* of ``span + 1`` consecutive rays
+  (all within ``range_max``, at most ``chord_max`` long) whose inner rays lie within
+  ``flat`` of it votes for the bearing of its wall normal (pointing at the robot, in
+  the robot's frame, one cell per HDC cell's width); a cell fires when it got a vote.
+  A chord, not a fitted line: ragged SLAM walls and round pillars give short flat
+  pieces where a straight-line detector finds none (``docs/connectome.md``).
+- ``vhd`` (n_hd): visual head-direction cells. ``wnb -> vhd`` is plastic (STDP, starts
+  empty, every pair allowed, gated by ``hdc``): on a tick when HDC cell ``h`` fires, the
+  teacher ``hdc -> vhd`` (identity) makes ``vhd[h]`` fire and the synapses from the
+  wall-normal cells firing then to ``vhd[h]`` grow. ``vhd[i]`` otherwise fires when at
+  least ``match_fraction`` of the wall normals seen now were seen at heading ``i``
+  before (``wnb -> vhd`` excitation against the same ``wnb`` inhibition, weight
+  ``match_fraction``, threshold ``match_min``).
+- ``hd_cmp`` (2: CW, CCW): the comparator. ``hd_cmp[CCW] = sum_{s=1..window}
+  HDC[h] x (vhd[h+s] - vhd[h-s])`` (multiplicative trees, eq. 4, one per HDC cell and
+  offset, excitatory and inhibitory); it fires when more visual head-direction cells
+  fire on the CCW side of the ring's bump than on the CW side, by at least
+  ``imbalance``; ``hd_cmp[CW]`` the mirror. The view then says the heading lies further
+  CCW (CW) than the ring holds.
+- ``hd_cmp -> rot`` and ``rot_fine`` (d1): each comparator spike is ``correction_deg``
+  degrees of extra rotation charge, given as the odometry encoder gives a turn (+ to
+  one counter of each signed pair, - to its partner), so the ring and its sub-degree
+  residual move as on a real turn, and every GC module with them (they integrate the
+  speed along the ring's heading).
+
+Abbreviations: ``docs/glossary.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numba import njit
+
+from gridbot.connectome.units import identity, threshold_unit
+from gridbot.connectome.wall_memory import add_wall_memory
+from gridbot.engine import Multiply, Network, Population, Projection
+
+if TYPE_CHECKING:
+    from gridbot.connectome.config import ConnectomeConfig
+
+CW, CCW = 0, 1  # as head_direction's
+#: the header of :func:`anchor_params` (then the ray angles, radians)
+(A_ON, A_PORT, A_BINS, A_SPAN, A_FLAT, A_CHORD, A_RANGE, A_RAYS, A_PORT_WALLS, A_NEB, A_NDB,
+ A_BIN_M) = range(12)  # fmt: skip
+A_HEAD = 12
+#: the width (degrees) of the egocentric wall-normal sectors of the ``ewd`` cells
+EWD_SECTOR_DEG = 10.0
+#: the inhibition a remembered bearing gives its neighbours' counts (per tick, in counts
+#: x tau_memory / dt): it drives their counts down by about one threshold per tick
+EXCLUDE = 1000.0
+
+
+def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    """The wall compass (module docstring); nothing when ``anchoring.enabled`` is off."""
+    a, dt = cfg.anchoring, cfg.dt
+    if not a.enabled:
+        return []
+    n = cfg.head_direction.n_cells
+    net.add(threshold_unit("wnb", n, dt, threshold=a.min_votes - 0.5, input_port=True))
+    # the view, allocentric: ABN[k] = sum_h HDC[h] x WNB[k - h] (as the ABCs from the SBCs)
+    net.add(threshold_unit("abn", n, dt))
+    h, k = np.arange(n)[:, None], np.arange(n)[None, :]
+    net.add(Multiply("abn_from_wnb", "abn", "wnb", (k - h) % n, "hdc", np.arange(n)))
+    # the memory: a leaky count of each bearing's frames, latching its memory cell
+    net.add(Population("wom_count", n, tau_m=a.tau_memory, threshold=a.memory_rate,
+                       reset="zero", leak=True))  # fmt: skip
+    net.add(Projection("abn_wom_count", "abn", "wom_count", identity(n)))
+    net.add(threshold_unit("wom", n, dt))
+    net.add(Projection("wom_hold", "wom", "wom", identity(n), delay=1))
+    net.add(Projection("wom_count_wom", "wom_count", "wom", identity(n)))
+    r = a.memory_exclusion
+    if r:  # a remembered bearing keeps its neighbours from latching: one cell per wall
+        d = np.abs((np.arange(n)[:, None] - np.arange(n)[None, :] + n // 2) % n - n // 2)
+        band = ((d >= 1) & (d <= r)).astype(float) * EXCLUDE
+        net.add(Projection("wom_exclude", "wom", "wom_count", band, delay=1, sign="inh"))
+    # the comparator: the view's bearings matched against the memory shifted each way
+    net.add(threshold_unit("hd_cmp", 2, dt, threshold=a.imbalance))
+    q = np.repeat(np.arange(n), a.window)
+    s = np.tile(np.arange(1, a.window + 1), n)
+    sides = np.stack([(q - s) % n, (q + s) % n], axis=1)  # post CW: wom[q-s], CCW: wom[q+s]
+    net.add(Multiply("hd_cmp_more", "hd_cmp", "wom", sides, "abn", q, a_delay=1))
+    net.add(Multiply("hd_cmp_less", "hd_cmp", "wom", sides[:, ::-1], "abn", q, a_delay=1,
+                     sign="inh"))  # fmt: skip
+    names = ["wnb", "abn", "wom_count", "wom", "hd_cmp"]
+    if a.position:
+        names += add_wall_memory(net, cfg, EWD_SECTOR_DEG, wall_bins(cfg)[1])
+    if not a.heading:  # the ablation: the compass compares but does not correct
+        return names
+    g = a.correction_deg
+    same, other = identity(2, g), np.ones((2, 2)) * g - identity(2, g)
+    net.add(Projection("hd_cmp_rot", "hd_cmp", "rot", same, delay=1))
+    net.add(Projection("hd_cmp_rot_partner", "hd_cmp", "rot", other, delay=1, sign="inh"))
+    m = cfg.head_direction.fine_steps - 1
+    if m:
+        net.add(Projection("hd_cmp_rot_fine", "hd_cmp", "rot_fine", np.tile(same, m), delay=1))
+        net.add(Projection("hd_cmp_rot_fine_partner", "hd_cmp", "rot_fine", np.tile(other, m),
+                           delay=1, sign="inh"))  # fmt: skip
+    return names
+
+
+def anchor_params(cfg: ConnectomeConfig, port: int, ray_angles_deg, port_walls: int = -1
+                  ) -> np.ndarray:  # fmt: skip
+    """The transduction's parameters as one array (header ``A_*``, then the ray angles in
+    radians): ``[0]`` when anchoring is off. ``port`` / ``port_walls``: the first ``wnb``
+    / ``ewd`` cell's index in the engine's external-current buffer (-1: no ``ewd``)."""
+    a = cfg.anchoring
+    if not a.enabled:
+        return np.zeros(1)
+    ang = np.radians(np.asarray(ray_angles_deg, dtype=np.float64))
+    n_eb, n_db, bin_m = wall_bins(cfg)
+    head = [1.0, port, cfg.head_direction.n_cells, a.span, a.flat, a.chord_max,
+            a.range_max, ang.size, port_walls, n_eb, n_db, bin_m]  # fmt: skip
+    return np.concatenate([np.array(head, dtype=np.float64), ang])
+
+
+def wall_bins(cfg: ConnectomeConfig) -> tuple[int, int, float]:
+    """``(n_eb, n_db, bin_m)`` of the ``ewd`` cells: egocentric wall-normal sectors
+    (``EWD_SECTOR_DEG`` wide), perpendicular-distance bins of the finest GC module's cell
+    width (``bin_m``) up to ``position_range``."""
+    bin_m = min(cfg.grid.cell_widths)
+    n_db = int(cfg.anchoring.position_range / bin_m + 1e-9) + 1
+    return int(round(360 / EWD_SECTOR_DEG)), n_db, bin_m
+
+
+@njit(cache=True, nogil=True)
+def sense_walls(ext, anc, scan):  # pragma: no cover
+    """The ``wnb`` (and ``ewd``) ports' currents (votes per cell) from one scan, into
+    ``ext`` (the engine's external currents); nothing when anchoring is off."""
+    if anc[A_ON] == 0.0:
+        return
+    o, n = int(anc[A_PORT]), int(anc[A_BINS])
+    ow, n_eb, n_db = int(anc[A_PORT_WALLS]), int(anc[A_NEB]), int(anc[A_NDB])
+    walls = ext[ow : ow + n_eb * n_db] if ow >= 0 else ext[0:0]
+    _chords(scan, anc[A_HEAD:], int(anc[A_SPAN]), anc[A_FLAT], anc[A_CHORD], anc[A_RANGE],
+            ext[o : o + n], walls, n_eb, n_db, anc[A_BIN_M])  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def chord_votes(rng, ang, span, flat, chord_max, r_max, hist):  # pragma: no cover
+    """``hist`` (n bins over 360 degrees) <- wall-normal bearings (egocentric, pointing at
+    the robot) of the flat chords of one frame; returns how many voted."""
+    return _chords(rng, ang, span, flat, chord_max, r_max, hist, hist[0:0], 1, 1, 1.0)
+
+
+@njit(cache=True, nogil=True)
+def _chords(rng, ang, span, flat, chord_max, r_max, hist, walls, n_eb, n_db, bin_m):
+    # pragma: no cover
+    """:func:`chord_votes`, and with a non-empty ``walls`` (n_eb x n_db, sector-major)
+    one vote per chord for (its normal's sector, its perpendicular distance's bin)."""
+    hist[:] = 0.0
+    walls[:] = 0.0
+    cnt = 0
+    for i in range(rng.size - span):
+        a, b = rng[i], rng[i + span]
+        if not (0.0 < a <= r_max and 0.0 < b <= r_max):
+            continue
+        x0, y0 = a * math.cos(ang[i]), a * math.sin(ang[i])
+        dx, dy = b * math.cos(ang[i + span]) - x0, b * math.sin(ang[i + span]) - y0
+        length = math.hypot(dx, dy)
+        if length < 1e-6 or length > chord_max:
+            continue
+        ux, uy = dx / length, dy / length
+        ok = True
+        for j in range(i + 1, i + span):
+            r = rng[j]
+            if not (0.0 < r <= r_max):
+                ok = False
+                break
+            px, py = r * math.cos(ang[j]) - x0, r * math.sin(ang[j]) - y0
+            if abs(px * uy - py * ux) > flat:
+                ok = False
+                break
+        if ok:
+            deg = vote(hist, -uy, ux, x0, y0)
+            cnt += 1
+            if walls.size:
+                dist = abs(-uy * x0 + ux * y0)  # the chord's line from the robot
+                k = int(dist / bin_m + 0.5)
+                if k < n_db:
+                    sector = int(deg * n_eb / 360.0 + 0.5) % n_eb
+                    walls[sector * n_db + k] += 1.0
+    return cnt
+
+
+@njit(cache=True, nogil=True)
+def vote(hist, nx, ny, px, py):  # pragma: no cover
+    """One vote for the bearing of the normal ``(nx, ny)`` of a wall through ``(px, py)``,
+    turned to point at the robot (the origin), in ``hist.size`` bins over 360 degrees;
+    returns the bearing (degrees)."""
+    if nx * px + ny * py > 0:
+        nx, ny = -nx, -ny
+    n = hist.size
+    deg = math.degrees(math.atan2(ny, nx)) % 360.0
+    hist[int(deg * n / 360.0 + 0.5) % n] += 1.0
+    return deg

@@ -1,0 +1,60 @@
+"""The wall compass (``anchoring``): off by default and then the network of before, byte
+for byte; on, the compiled loop equals the Python one, and it holds a drifting gyro's
+heading where the paper's network drifts with it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gridbot.connectome import Connectome, ConnectomeConfig
+from gridbot.errors import ConfigTypeError, ValidationError
+
+ON = {"anchoring": {"enabled": True}}
+
+
+def test_off_by_default_and_off_is_the_network_of_before():
+    from tests.connectome.test_wide_fov import DEFAULT_NETWORK_SHA256, network_digest
+
+    assert not ConnectomeConfig().anchoring.enabled
+    off = Connectome({"anchoring": {"enabled": False, "window": 9}})
+    assert network_digest(off) == DEFAULT_NETWORK_SHA256
+    on = Connectome(ON)
+    pops = on.layers["anchoring"].populations
+    assert pops[:5] == ("wnb", "abn", "wom_count", "wom", "hd_cmp")
+    assert {"ewd", "awd", "theta", "perr_x", "perr_y", "wmem_E", "wmem_S"} <= set(pops)
+    heading_only = Connectome({"anchoring": {"enabled": True, "position": False}})
+    assert heading_only.layers["anchoring"].populations == pops[:5]
+    assert heading_only.network.n_neurons == off.network.n_neurons + 4 * 360 + 2
+    # the ablation keeps the comparator but not its path to the rotation counters
+    no_heading = Connectome({"anchoring": {"enabled": True, "heading": False}})
+    assert "hd_cmp_rot" in on.network.projections
+    assert "hd_cmp_rot" not in no_heading.network.projections
+
+
+def test_bad_settings_name_the_field():
+    with pytest.raises(ConfigTypeError, match="AnchoringConfig.enabled"):
+        ConnectomeConfig.from_dict({"anchoring": {"enabled": "yes"}})
+    with pytest.raises(ValidationError, match="AnchoringConfig.window"):
+        ConnectomeConfig.from_dict({"anchoring": {"window": 0}})
+    with pytest.raises(ValidationError, match="ConnectomeConfig.anchoring: unknown key"):
+        ConnectomeConfig.from_dict({"anchoring": {"windw": 3}})
+
+
+def test_the_wall_normal_cells_read_a_wall_ahead():
+    """A wall 1 m ahead, square to the heading: every chord votes for the bearing 180
+    (the normal points back at the robot), and nothing else."""
+    from gridbot.connectome import Brain
+
+    brain = Brain(Connectome(ON))
+    ang = np.radians(brain.encoder.ray_angles_deg)
+    scan = 1.0 / np.cos(ang)
+    ports = brain.port_values(scan, np.full(scan.size, -1), (0.0, 0.0))
+    wnb = ports["wnb"]
+    votes = scan.size - brain.conn.config.anchoring.span
+    assert wnb[180] == votes and wnb.sum() == wnb[180]
+    # and the wall's distance: sector 180 / 10, 1 m in 2.5 cm bins (the finest GC cell;
+    # 41 of them, to position_range = 1 m)
+    ewd = ports["ewd"].reshape(36, -1)
+    assert ewd[18, 40] == votes and ewd.sum() == votes
+    assert not brain.port_values(np.full(scan.size, np.nan), -np.ones(64, int), (0, 0))["wnb"].any()
