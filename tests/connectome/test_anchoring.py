@@ -30,6 +30,11 @@ def test_off_by_default_and_off_is_the_network_of_before():
     no_heading = Connectome({"anchoring": {"enabled": True, "heading": False}})
     assert "hd_cmp_rot" in on.network.projections
     assert "hd_cmp_rot" not in no_heading.network.projections
+    # the graded comparator (off by default): a second pair at a higher threshold
+    graded = Connectome({"anchoring": {"enabled": True, "fast_imbalance": 3}})
+    assert graded.network.populations["hd_cmp_fast"].threshold == 3
+    assert graded.network.projections["hd_cmp_fast_rot"].weights[1, 1] == 0.05
+    assert "hd_cmp_fast" not in on.network.populations
 
 
 def test_bad_settings_name_the_field():

@@ -28,6 +28,9 @@ it was learned at.
   fire on the CCW side of the ring's bump than on the CW side, by at least
   ``imbalance``; ``hd_cmp[CW]`` the mirror. The view then says the heading lies further
   CCW (CW) than the ring holds.
+- ``hd_cmp_fast`` (2, only with ``fast_imbalance`` > 0, off by default): the same trees
+  at a higher threshold, each spike ``fast_correction_deg``: a graded comparator, more
+  charge for a larger imbalance.
 - ``hd_cmp -> rot`` and ``rot_fine`` (d1): each comparator spike is ``correction_deg``
   degrees of extra rotation charge, given as the odometry encoder gives a turn (+ to
   one counter of each signed pair, - to its partner), so the ring and its sub-degree
@@ -100,15 +103,23 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
         names += add_wall_memory(net, cfg, EWD_SECTOR_DEG, wall_bins(cfg)[1])
     if not a.heading:  # the ablation: the compass compares but does not correct
         return names
-    g = a.correction_deg
-    same, other = identity(2, g), np.ones((2, 2)) * g - identity(2, g)
-    net.add(Projection("hd_cmp_rot", "hd_cmp", "rot", same, delay=1))
-    net.add(Projection("hd_cmp_rot_partner", "hd_cmp", "rot", other, delay=1, sign="inh"))
+    cmps = [("hd_cmp", a.correction_deg)]
+    if a.fast_imbalance > 0:  # a graded comparator: more charge for a larger imbalance
+        net.add(threshold_unit("hd_cmp_fast", 2, dt, threshold=a.fast_imbalance))
+        net.add(Multiply("hd_cmp_fast_more", "hd_cmp_fast", "wom", sides, "abn", q, a_delay=1))
+        net.add(Multiply("hd_cmp_fast_less", "hd_cmp_fast", "wom", sides[:, ::-1], "abn", q,
+                         a_delay=1, sign="inh"))  # fmt: skip
+        cmps.append(("hd_cmp_fast", a.fast_correction_deg))
+        names.insert(5, "hd_cmp_fast")
     m = cfg.head_direction.fine_steps - 1
-    if m:
-        net.add(Projection("hd_cmp_rot_fine", "hd_cmp", "rot_fine", np.tile(same, m), delay=1))
-        net.add(Projection("hd_cmp_rot_fine_partner", "hd_cmp", "rot_fine", np.tile(other, m),
-                           delay=1, sign="inh"))  # fmt: skip
+    for cmp, g in cmps:
+        same, other = identity(2, g), np.ones((2, 2)) * g - identity(2, g)
+        net.add(Projection(f"{cmp}_rot", cmp, "rot", same, delay=1))
+        net.add(Projection(f"{cmp}_rot_partner", cmp, "rot", other, delay=1, sign="inh"))
+        if m:
+            net.add(Projection(f"{cmp}_rot_fine", cmp, "rot_fine", np.tile(same, m), delay=1))
+            net.add(Projection(f"{cmp}_rot_fine_partner", cmp, "rot_fine", np.tile(other, m),
+                               delay=1, sign="inh"))  # fmt: skip
     return names
 
 

@@ -5,22 +5,31 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from gridbot.connectome.sections import POS, PROB, _Section
+from gridbot.connectome.sections import NONNEG, POS, PROB, _Section
 from gridbot.errors import ConfigTypeError
 
 
 @dataclass(frozen=True)
 class AnchoringConfig(_Section):
-    """The wall compass (``gridbot.connectome.anchoring``; off by default).
+    """The wall compass and the wall memory (``gridbot.connectome.anchoring``,
+    ``gridbot.connectome.wall_memory``; ``enabled`` is off by default).
 
-    span, flat, chord_max, range_max: the chord transduction (rays per chord - 1, how far
-    (m) the inner rays may lie off the chord, its longest length (m), the farthest range
-    used (m)); A: the rate of the wall-normal -> visual head-direction synapses (STDP,
-    soft-bounded at 1); match_fraction, match_min: a visual head-direction cell fires
-    when its learned synapses from the wall-normal cells firing now exceed
-    ``match_fraction`` of how many fire by ``match_min``; window: the comparator's reach
-    each side of the ring's bump (HDC cells); imbalance: by how many cells one side must
-    outnumber the other; correction_deg: rotation charge per comparator spike (degrees).
+    heading, position: which of the two correct (the ablations; with ``heading`` off the
+    compass still compares, but its spikes reach no counter). The transduction:
+    span, flat, chord_max, range_max (rays per chord - 1, how far (m) the inner rays may
+    lie off the chord, its longest length (m), the farthest range used (m)); min_votes:
+    chords a wall-normal bearing cell needs to fire. The compass: tau_memory,
+    memory_rate (a bearing is remembered once seen in that share of the frames over
+    about ``tau_memory`` seconds); memory_exclusion (cells each side a remembered
+    bearing keeps from latching; 0: none); window (the comparator's reach each side of
+    the ring's bump, HDC cells); imbalance (by how many matches one side must outnumber
+    the other); correction_deg (rotation charge per comparator spike, degrees);
+    fast_imbalance, fast_correction_deg (a second comparator at that imbalance, with that
+    charge; 0: none). The wall memory: position_min_votes (chords a wall-distance cell
+    needs), position_range (the farthest wall used, m), position_A (the place cells'
+    learning rate), position_recall (the recalled weight a wall phase needs),
+    position_window (the comparator's reach, cells of the 0.25 m module),
+    position_imbalance, correction_m (charge per comparator spike, metres).
     """
 
     enabled: bool = False
@@ -37,6 +46,8 @@ class AnchoringConfig(_Section):
     window: int = 6
     imbalance: float = 1.0
     correction_deg: float = 0.01
+    fast_imbalance: float = 0.0
+    fast_correction_deg: float = 0.05
     position_min_votes: int = 3
     position_range: float = 1.0
     position_A: float = 0.02
@@ -56,6 +67,8 @@ class AnchoringConfig(_Section):
         ("window", {"low": 1, "integer": True}),
         ("imbalance", POS),
         ("correction_deg", POS),
+        ("fast_imbalance", NONNEG),
+        ("fast_correction_deg", POS),
         ("position_min_votes", {"low": 1, "integer": True}),
         ("position_range", POS),
         ("position_A", PROB),
