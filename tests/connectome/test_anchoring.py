@@ -35,6 +35,10 @@ def test_off_by_default_and_off_is_the_network_of_before():
     assert graded.network.populations["hd_cmp_fast"].threshold == 3
     assert graded.network.projections["hd_cmp_fast_rot"].weights[1, 1] == 0.05
     assert "hd_cmp_fast" not in on.network.populations
+    # the boot latch (off by default): every bearing seen in the first boot_s latches
+    boot = Connectome({"anchoring": {"enabled": True, "boot_s": 2.0}})
+    assert boot.network.populations["wom_boot_timer"].threshold == 200  # ticks
+    assert "wom_boot" not in on.network.populations
 
 
 def test_bad_settings_name_the_field():
@@ -63,3 +67,20 @@ def test_the_wall_normal_cells_read_a_wall_ahead():
     ewd = ports["ewd"].reshape(36, -1)
     assert ewd[18, 40] == votes and ewd.sum() == votes
     assert not brain.port_values(np.full(scan.size, np.nan), -np.ones(64, int), (0, 0))["wnb"].any()
+
+
+def test_the_boot_latch_remembers_the_first_view_at_once():
+    """With boot_s, the wall seen on the first ticks after reset is remembered at once
+    (square ahead at heading 90: its normal points south, 270); without it, three ticks
+    remember nothing (a bearing must be seen for about two seconds)."""
+    from gridbot.connectome import Brain
+
+    for boot, expect in ((0.05, [270]), (0.0, [])):
+        cfg = {"anchoring": {"enabled": True, "boot_s": boot}}
+        brain = Brain(Connectome(cfg))
+        ang = np.radians(brain.encoder.ray_angles_deg)
+        scan = 1.0 / np.cos(ang)
+        brain.reset(90.0, (0.0, 0.0))
+        for _ in range(3):
+            brain.step(scan, np.full(scan.size, -1), (0.0, 0.0))
+        assert np.flatnonzero(brain.spikes("wom")).tolist() == expect

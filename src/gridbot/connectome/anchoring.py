@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from gridbot.connectome.units import identity, threshold_unit
+from gridbot.connectome.units import counter, identity, threshold_unit
 from gridbot.connectome.wall_memory import add_wall_memory
 from gridbot.engine import Multiply, Network, Population, Projection
 
@@ -90,6 +90,18 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
         d = np.abs((np.arange(n)[:, None] - np.arange(n)[None, :] + n // 2) % n - n // 2)
         band = ((d >= 1) & (d <= r)).astype(float) * EXCLUDE
         net.add(Projection("wom_exclude", "wom", "wom_count", band, delay=1, sign="inh"))
+    if a.boot_s > 0:  # the first seconds after reset: every bearing seen latches at once
+        net.add(Population("wom_boot", 1, tau_m=dt, threshold=0.5, reset="zero", leak=True,
+                           bias=1.0))  # fmt: skip
+        net.add(counter("wom_boot_timer", 1, dt, threshold=round(a.boot_s / dt)))
+        net.add(Projection("wom_boot_count", "wom_boot", "wom_boot_timer", 1.0))
+        net.add(threshold_unit("wom_boot_off", 1, dt))
+        net.add(Projection("wom_boot_timer_off", "wom_boot_timer", "wom_boot_off", 1.0))
+        net.add(Projection("wom_boot_off_hold", "wom_boot_off", "wom_boot_off", 1.0, delay=1))
+        net.add(Projection("wom_boot_stop", "wom_boot_off", "wom_boot", EXCLUDE, delay=1,
+                           sign="inh"))  # fmt: skip
+        net.add(Multiply("wom_boot_latch", "wom", "abn", np.arange(n)[None, :], "wom_boot",
+                         np.array([0])))  # fmt: skip
     # the comparator: the view's bearings matched against the memory shifted each way
     net.add(threshold_unit("hd_cmp", 2, dt, threshold=a.imbalance))
     q = np.repeat(np.arange(n), a.window)
@@ -99,6 +111,8 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(Multiply("hd_cmp_less", "hd_cmp", "wom", sides[:, ::-1], "abn", q, a_delay=1,
                      sign="inh"))  # fmt: skip
     names = ["wnb", "abn", "wom_count", "wom", "hd_cmp"]
+    if a.boot_s > 0:
+        names += ["wom_boot", "wom_boot_timer", "wom_boot_off"]
     if a.position:
         names += add_wall_memory(net, cfg, EWD_SECTOR_DEG, wall_bins(cfg)[1])
     if not a.heading:  # the ablation: the compass compares but does not correct

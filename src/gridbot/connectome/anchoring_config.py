@@ -15,21 +15,22 @@ class AnchoringConfig(_Section):
     ``gridbot.connectome.wall_memory``; ``enabled`` is off by default).
 
     heading, position: which of the two correct (the ablations; with ``heading`` off the
-    compass still compares, but its spikes reach no counter). The transduction:
-    span, flat, chord_max, range_max (rays per chord - 1, how far (m) the inner rays may
-    lie off the chord, its longest length (m), the farthest range used (m)); min_votes:
-    chords a wall-normal bearing cell needs to fire. The compass: tau_memory,
-    memory_rate (a bearing is remembered once seen in that share of the frames over
-    about ``tau_memory`` seconds); memory_exclusion (cells each side a remembered
-    bearing keeps from latching; 0: none); window (the comparator's reach each side of
-    the ring's bump, HDC cells); imbalance (by how many matches one side must outnumber
-    the other); correction_deg (rotation charge per comparator spike, degrees);
-    fast_imbalance, fast_correction_deg (a second comparator at that imbalance, with that
-    charge; 0: none). The wall memory: position_min_votes (chords a wall-distance cell
-    needs), position_range (the farthest wall used, m), position_A (the place cells'
-    learning rate), position_recall (the recalled weight a wall phase needs),
-    position_window (the comparator's reach, cells of the 0.25 m module),
-    position_imbalance, correction_m (charge per comparator spike, metres).
+    compass still compares, but its spikes reach no counter). The transduction: span, flat,
+    chord_max, range_max (rays per chord - 1, how far (m) the inner rays may lie off the
+    chord, its longest length (m), the farthest range used (m)); min_votes: chords a wall-
+    normal bearing cell needs to fire. The compass: tau_memory, memory_rate (a bearing is
+    remembered once seen in that share of the frames over about ``tau_memory`` seconds);
+    memory_exclusion (cells each side a remembered bearing keeps from latching; 0: none);
+    boot_s (for that long after reset every bearing seen latches at once, while the
+    calibrated heading is exact; 0: off); window (the comparator's reach each side of the
+    ring's bump, HDC cells); imbalance (by how many matches one side must outnumber the
+    other); correction_deg (rotation charge per comparator spike, degrees); fast_imbalance,
+    fast_correction_deg (a second comparator at that imbalance, with that charge; 0: none).
+    The wall memory: position_min_votes (chords a wall-distance cell needs), position_range
+    (the farthest wall used, m), position_A (the place cells' learning rate),
+    position_recall (the recalled weight a wall phase needs), position_window (the
+    comparator's reach, cells of the 0.25 m module), position_imbalance, correction_m
+    (charge per comparator spike, metres).
     """
 
     enabled: bool = False
@@ -43,6 +44,7 @@ class AnchoringConfig(_Section):
     tau_memory: float = 10.0
     memory_rate: float = 0.2
     memory_exclusion: int = 0
+    boot_s: float = 0.0
     window: int = 6
     imbalance: float = 1.0
     correction_deg: float = 0.01
@@ -64,6 +66,7 @@ class AnchoringConfig(_Section):
         ("tau_memory", POS),
         ("memory_rate", PROB),
         ("memory_exclusion", {"low": 0, "integer": True}),
+        ("boot_s", NONNEG),
         ("window", {"low": 1, "integer": True}),
         ("imbalance", POS),
         ("correction_deg", POS),
