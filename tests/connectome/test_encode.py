@@ -116,7 +116,7 @@ def test_compiled_odometry_encoder_equals_encoder(brain):
     for v, w in readings:
         d_ref, rot_ref = ref.odometry(v, w)
         encode(cb.fb, cb.bi, cb.bf, cb.search, cb.in_fov, cb.offset, cb.stats, cb.drive, scan,
-               colour, v, w, 0.0)  # fmt: skip
+               colour, v, w, 0.0, cb.anchor)  # fmt: skip
         e = int(cb.bi[BI_EXT])
         got_d = cb.fb[e + sl["speed"].start : e + sl["speed"].start + 2]
         got_rot = cb.fb[e + sl["rot"].start : e + sl["rot"].start + 2]

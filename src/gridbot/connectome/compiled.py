@@ -155,15 +155,15 @@ def brain_step(fb, ib, bb, im, fm, bi, bf, search, in_fov, offset, stats, types,
     ``(v, omega, bad)``: the motor command and -1, or the first neuron whose input was
     not finite (nothing was changed then)."""
     encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v, odo_w,
-           recruit)  # fmt: skip
-    sense_walls(fb[bi[BI_EXT] :], anchor, scan)
+           recruit, anchor)  # fmt: skip
     return network_tick(fb, ib, bb, im, fm, bi, bf, types, events)
 
 
 @njit(cache=True, nogil=True)
 def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v, odo_w,
-           recruit):  # fmt: skip  # pragma: no cover
-    """The encoders of ``Brain.step``: odometry, scan, colour and drives into the ports."""
+           recruit, anchor):  # fmt: skip  # pragma: no cover
+    """The encoders of ``Brain.step``: odometry, scan, colour, the anchoring's wall cells
+    (``anchor``: ``Brain.anchor``) and drives into the ports."""
     e = bi[BI_EXT]
     # odometry encoder (Encoder.odometry)
     stats[ST_TICKS] += 1
@@ -217,6 +217,7 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
     for i in range(colour.size):  # encode._colour_bins
         if 0 <= colour[i] < ng and np.isfinite(scan[i]):
             fb[o + colour[i]] = 1.0
+    sense_walls(fb[e:], anchor, scan)  # the wall cells' ports (nothing without anchoring)
     for i in range(bi[BI_N_SDC]):
         fb[e + bi[BI_SDC_RACE] + i] = drive[i] * bf[BF_DRIVE_GAIN]
         fb[e + bi[BI_SDC] + i] = drive[i] * bf[BF_HOLD_DRIVE]

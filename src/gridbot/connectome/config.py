@@ -145,3 +145,16 @@ class ConnectomeConfig:
         out = dataclasses.asdict(self)
         return {k: ({kk: list(vv) if isinstance(vv, tuple) else vv for kk, vv in v.items()}
                     if isinstance(v, dict) else v) for k, v in out.items()}  # fmt: skip
+
+
+def read_connectome_section(path: str | PathLike) -> tuple[ConnectomeConfig, dict]:
+    """``(config, the section as given)`` from a ``--config`` file that holds only a
+    ``connectome:`` section (``gridbot map``, ``gridbot bench run``); every error names
+    the file."""
+    p = Path(path)
+    data = read_yaml(p, "--config") or {}
+    if not isinstance(data, dict):
+        raise ValidationError(f"--config {p}: must be a mapping with a connectome: section")
+    check_keys(f"--config {p}", data, ["connectome"])
+    section = data.get("connectome") or {}
+    return ConnectomeConfig.from_dict(section, where=f"--config {p}: connectome"), section

@@ -18,18 +18,21 @@ al. 2018: border -> grid weights reset drifting grid phases).
   EWD[sector(side - h), d]``, the allocentric wall distances (trees as the ABCs').
 - ``gcol_x`` / ``gcol_y`` (n_side each): the finest module's bump centre column / row
   (the column holding 3 of the disc's 5 cells).
-- ``wnow_x`` / ``wnow_y`` (n_side): the seen walls' phases: trees ``AWD[E, d] x
-  gcol_x[(p - d) mod n]`` (and ``W``: ``p + d``; ``N`` / ``S`` with ``gcol_y``).
+- ``wnow_E``, ``wnow_N``, ``wnow_W``, ``wnow_S`` (n_side each, one per side, so two
+  walls on opposite sides are never confused): the seen wall's phase, trees
+  ``AWD[E, d] x gcol_x[(p - d) mod n]`` (west: ``p + d``; north / south the same with
+  ``gcol_y``), for walls up to ``position_range``.
 - ``theta`` (1): fires every other tick (bias and self-inhibition, d1), splitting the
   ticks into encoding (it fires) and retrieval (it does not; Hasselmo, Bodelon & Wyble
   2002), so that a memory is never compared with its own teacher.
-- ``wteach_x`` / ``_y``: ``wnow`` on encoding ticks; ``wmem_x`` / ``_y`` (n_side):
-  ``pc -> wmem`` STDP (starts empty, gated by ``wteach``, taught by it): what the active
-  place cells recall of the walls' phases.
-- ``perr_x`` / ``perr_y`` (2: -, +): on retrieval ticks, ``sum_p sum_{k=1..window}
-  WNOW[p] x (WMEM[p + k] - WMEM[p - k])`` >= ``imbalance`` fires ``+`` (the memory lies
-  ahead: the estimate lags) and its mirror ``-``; each spike is ``correction_m`` metres of
-  charge on every module's ``gc_vx`` (``gc_vy``) pair, as the speed cell's spikes are.
+- ``wteach_*``: ``wnow`` on encoding ticks; ``wmem_*`` (n_side each): ``pc -> wmem``
+  STDP (starts empty, gated by ``wteach``, taught by it): what the active place cells
+  recall of the walls' phases on that side.
+- ``perr_x`` / ``perr_y`` (2: -, +): on retrieval ticks, ``sum_side sum_p
+  sum_{k=1..position_window} WNOW[p] x (WMEM[p + k] - WMEM[p - k])`` over the axis's two
+  sides, >= ``position_imbalance``, fires ``+`` (the memory lies ahead: the estimate
+  lags) and its mirror ``-``; each spike is ``correction_m`` metres of charge on every
+  module's ``gc_vx`` (``gc_vy``) pair, as the speed cell's spikes are.
 
 Abbreviations: ``docs/glossary.md``.
 """
@@ -93,7 +96,7 @@ def add_wall_memory(net: Network, cfg: ConnectomeConfig, sector_deg: float, n_db
             # the seen wall's phase: tree d (b = AWD[side, d]) gives post p gcol[p + sgn d]
             s = list(SIDES).index(side)
             now, teach, mem = f"wnow_{side}", f"wteach_{side}", f"wmem_{side}"
-            near = np.arange(min(n_db, int(a.position_range / min(widths)) + 1))
+            near = np.arange(n_db)  # the wall-distance bins, cut at position_range
             trees = np.stack([(p + sgn * d) % n for d in near])
             net.add(threshold_unit(now, n, dt))
             net.add(Multiply(f"{now}_trees", now, f"gcol_{axis}", trees, "awd",

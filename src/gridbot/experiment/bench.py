@@ -112,14 +112,9 @@ def _connectome(path):
     """The ``connectome:`` section of a ``--config`` file (None: the default)."""
     if path is None:
         return None
-    from gridbot.connectome import ConnectomeConfig
-    from gridbot.errors import ValidationError, check_keys, read_yaml
+    from gridbot.connectome.config import read_connectome_section
 
-    doc = read_yaml(Path(path)) or {}
-    if not isinstance(doc, dict):
-        raise ValidationError(f"{path}: the top level must be a mapping (connectome:)")
-    check_keys(f"gridbot bench run --config {path}", doc, ["connectome"])
-    return ConnectomeConfig.from_dict(doc.get("connectome"), where=f"{path}: connectome")
+    return read_connectome_section(path)[0]
 
 
 def bench_run(args: argparse.Namespace) -> dict:

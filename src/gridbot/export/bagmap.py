@@ -109,16 +109,9 @@ def scan_fov_deg(angles_deg: np.ndarray) -> float:
 def _user_connectome(path: str | None):
     if not path:
         return None
-    from gridbot.connectome.config import ConnectomeConfig
-    from gridbot.errors import check_keys, read_yaml
+    from gridbot.connectome.config import read_connectome_section
 
-    p = Path(path)
-    data = read_yaml(p, "--config") or {}
-    if not isinstance(data, dict):
-        raise ValidationError(f"--config {p}: must be a mapping with a connectome: section")
-    check_keys(f"--config {p}", data, ["connectome"])
-    section = data.get("connectome") or {}
-    return ConnectomeConfig.from_dict(section, where=f"--config {p}: connectome"), section
+    return read_connectome_section(path)
 
 
 def connectome_for(angles_deg: np.ndarray, user=None, crop: bool = False):

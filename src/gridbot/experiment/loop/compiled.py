@@ -19,12 +19,10 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from numba import njit
 
-from gridbot.connectome.anchoring import sense_walls
 from gridbot.connectome.compiled import (
     BF_CX,
     BF_CY,
     BI_BC,
-    BI_EXT,
     BI_N_BC,
     BI_N_SDC,
     BI_SDC,
@@ -126,7 +124,6 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_m, n
     N, R_hist, P = im[H_N], im[H_R], im[H_NPOP]
     o_hlst, o_hcnt = im[H_HLST], im[H_HCNT]
     s_spk, n_bc = bi[BI_SPK], bi[BI_N_BC]
-    e_ext = bi[BI_EXT]
     bc0, sdc0, n_sdc = bi[BI_BC], bi[BI_SDC], bi[BI_N_SDC]
     cap_sp = sp_idx.size
     while cnt[C_TICK] < stop:
@@ -144,8 +141,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_m, n
             else:
                 scan[i], colour[i] = raw_scan[i], raw_colour[i]
         encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odometry[0],
-               odometry[1], vw[2])  # fmt: skip
-        sense_walls(fb[e_ext:], anchor, scan)
+               odometry[1], vw[2], anchor)  # fmt: skip
         if timing:
             t0 = _lap(clk, tbuf, tm, 1, t0)
         v, w, bad = network_tick(fb, ib, bb, im, fm, bi, bf, types, events)

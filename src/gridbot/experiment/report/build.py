@@ -49,10 +49,10 @@ def contacts(data: RunData, counters: Counters) -> dict:
 def heading_corrections(data: RunData) -> dict:
     """Per stage, the wall compass's comparator spikes (``anchoring``): ``cw``, ``ccw``
     and the net rotation charge they gave (``net_deg``, CCW positive); {} without it."""
-    if "hd_cmp" not in data.layers:
+    if data.compass_spikes is None:
         return {}
     g = data.connectome_config.anchoring.correction_deg
-    ticks, cells = data.spikes("hd_cmp")
+    ticks, cells = data.compass_spikes
     out = {}
     for sp in data.stages:
         c = cells[(ticks >= sp.start) & (ticks < sp.stop)]

@@ -178,8 +178,8 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
     axes = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 0.35))
     clearance = data.border_near_m - maze.robot.radius
     corrections = None
-    if "hd_cmp" in data.layers:  # the wall compass's net rotation charge over time
-        c_ticks, cells = data.spikes("hd_cmp")
+    if data.compass_spikes is not None:  # the wall compass's net rotation charge over time
+        c_ticks, cells = data.compass_spikes
         g = data.connectome_config.anchoring.correction_deg
         corrections = (c_ticks * dt, np.cumsum(np.where(cells == 1, g, -g)))
     plot_errors(ticks * dt, herr, perr, clearance=clearance, axes=axes,

@@ -283,6 +283,12 @@ class RunData(LearnedNetwork):
         perr = np.hypot(dec[:, 0] - true[:, 0], dec[:, 1] - true[:, 1])
         return ticks, herr, perr
 
+    @cached_property
+    def compass_spikes(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(ticks, cells)`` of the wall compass's comparator (``hd_cmp``: 0 CW, 1 CCW),
+        read once for the report and its figure; None without ``anchoring``."""
+        return self.spikes("hd_cmp") if "hd_cmp" in self.layers else None
+
     def collisions(self) -> np.ndarray:
         """Ticks of the contact onsets (robot touching a wall)."""
         with self._file() as f:
