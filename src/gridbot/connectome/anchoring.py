@@ -1,41 +1,38 @@
-"""Anchoring, part (a): a wall compass that corrects the head-direction ring from what
+"""Anchoring, heading: a wall compass that corrects the head-direction ring from what
 the camera sees (opt-in: ``anchoring.enabled``; off, the connectome is today's exactly).
+The position part, the wall memory, is :mod:`gridbot.connectome.wall_memory`.
 
 The paper's network has no correction: its HDC ring integrates odometry alone, so a
 gyro's bias drifts it without bound. This layer anchors the ring to the walls, as
-visual landmarks anchor head-direction cells in rodents (Taube 1990; Knierim, Kudrimoti
-& McNaughton 1995), with the learning rule of Skaggs et al. (1995): what is seen at a
-heading is associated with that heading's cell, and later the same view drives the cell
-it was learned at.
+visual landmarks anchor head-direction cells (Taube 1990; Knierim, Kudrimoti &
+McNaughton 1995): the orientations of the walls seen are remembered in the world's
+frame, and a view that lies turned against the memory turns the ring back.
 
 - ``wnb`` (n_hd, input port; **sensory transduction**, as the SBC binning): egocentric
   wall-normal bearing cells. Each frame, every *chord* of ``span + 1`` consecutive rays
   (all within ``range_max``, at most ``chord_max`` long) whose inner rays lie within
   ``flat`` of it votes for the bearing of its wall normal (pointing at the robot, in
-  the robot's frame, one cell per HDC cell's width); a cell fires when it got a vote.
-  A chord, not a fitted line: ragged SLAM walls and round pillars give short flat
-  pieces where a straight-line detector finds none (``docs/connectome.md``).
-- ``vhd`` (n_hd): visual head-direction cells. ``wnb -> vhd`` is plastic (STDP, starts
-  empty, every pair allowed, gated by ``hdc``): on a tick when HDC cell ``h`` fires, the
-  teacher ``hdc -> vhd`` (identity) makes ``vhd[h]`` fire and the synapses from the
-  wall-normal cells firing then to ``vhd[h]`` grow. ``vhd[i]`` otherwise fires when at
-  least ``match_fraction`` of the wall normals seen now were seen at heading ``i``
-  before (``wnb -> vhd`` excitation against the same ``wnb`` inhibition, weight
-  ``match_fraction``, threshold ``match_min``).
-- ``hd_cmp`` (2: CW, CCW): the comparator. ``hd_cmp[CCW] = sum_{s=1..window}
-  HDC[h] x (vhd[h+s] - vhd[h-s])`` (multiplicative trees, eq. 4, one per HDC cell and
-  offset, excitatory and inhibitory); it fires when more visual head-direction cells
-  fire on the CCW side of the ring's bump than on the CW side, by at least
-  ``imbalance``; ``hd_cmp[CW]`` the mirror. The view then says the heading lies further
-  CCW (CW) than the ring holds.
-- ``hd_cmp_fast`` (2, only with ``fast_imbalance`` > 0, off by default): the same trees
-  at a higher threshold, each spike ``fast_correction_deg``: a graded comparator, more
-  charge for a larger imbalance.
-- ``hd_cmp -> rot`` and ``rot_fine`` (d1): each comparator spike is ``correction_deg``
-  degrees of extra rotation charge, given as the odometry encoder gives a turn (+ to
-  one counter of each signed pair, - to its partner), so the ring and its sub-degree
-  residual move as on a real turn, and every GC module with them (they integrate the
-  speed along the ring's heading).
+  the robot's frame, one cell per HDC cell's width); a cell fires on ``min_votes``
+  votes. A chord, not a fitted line: ragged SLAM walls and round pillars give short
+  flat pieces where a straight-line detector finds none (``docs/connectome.md``).
+- ``abn`` (n_hd): the same bearings in the world's frame, ``ABN[k] = sum_h HDC[h] x
+  WNB[k - h]`` (one multiplicative tree per head direction, as the ABCs').
+- ``wom_count`` (n_hd): leaky integrators (``tau_memory``) of ``abn``; one reaching
+  ``memory_rate`` sets its latch in ``wom`` (n_hd, self-excitation d1): the remembered
+  wall orientations. Options: ``memory_exclusion`` (a latch holds its neighbours'
+  counts down), ``boot_s`` (``wom_boot``, ``wom_boot_timer``, ``wom_boot_off``: for
+  that long after reset every bearing seen latches at once).
+- ``hd_cmp`` (2: CW, CCW): the comparator. ``hd_cmp[CCW] = sum_q sum_{s=1..window}
+  ABN[q] x (WOM[q+s] - WOM[q-s])`` (d1 memory; excitatory and inhibitory trees): it
+  fires when more seen bearings match the memory turned CCW than turned CW, by at
+  least ``imbalance``: the heading lies further CCW than the ring holds; ``hd_cmp[CW]``
+  the mirror. ``hd_cmp_fast`` (only with ``fast_imbalance`` > 0): the same trees at a
+  higher threshold, each spike ``fast_correction_deg``.
+- ``hd_cmp -> rot`` and ``rot_fine`` (d1; not with ``heading: false``): each
+  comparator spike is ``correction_deg`` degrees of extra rotation charge, given as the
+  odometry encoder gives a turn (+ to one counter of each signed pair, - to its
+  partner), so the ring and its sub-degree residual move as on a real turn, and every
+  GC module with them (they integrate the speed along the ring's heading).
 
 Abbreviations: ``docs/glossary.md``.
 """
@@ -55,7 +52,6 @@ from gridbot.engine import Multiply, Network, Population, Projection
 if TYPE_CHECKING:
     from gridbot.connectome.config import ConnectomeConfig
 
-CW, CCW = 0, 1  # as head_direction's
 #: the header of :func:`anchor_params` (then the ray angles, radians)
 (A_ON, A_PORT, A_BINS, A_SPAN, A_FLAT, A_CHORD, A_RANGE, A_RAYS, A_PORT_WALLS, A_NEB, A_NDB,
  A_BIN_M) = range(12)  # fmt: skip
