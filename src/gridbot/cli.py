@@ -49,6 +49,10 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
         "gridbot.analysis.compass",
         "an offline heading compass on a run's recorded scans (not the network)",
     ),
+    ("analyse", "fine-map"): (
+        "gridbot.analysis.fine_map",
+        "an ideal fine border-map memory replayed from a run's recorded scans (not the network)",
+    ),
 }
 
 GROUP_HELP = {

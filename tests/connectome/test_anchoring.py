@@ -24,8 +24,12 @@ def test_off_by_default_and_off_is_the_network_of_before():
     assert pops[:5] == ("wnb", "abn", "wom_count", "wom", "hd_cmp")
     assert {"ewd", "awd", "theta", "perr_x", "perr_y", "wmem_E", "wmem_S"} <= set(pops)
     heading_only = Connectome({"anchoring": {"enabled": True, "position": False}})
-    assert heading_only.layers["anchoring"].populations == pops[:5]
-    assert heading_only.network.n_neurons == off.network.n_neurons + 4 * 360 + 2
+    drift = ("hdd_count", "hdd", "hdd_out")  # the slow term (test_heading_drift.py)
+    boot = ("wom_boot", "wom_boot_timer", "wom_boot_off")
+    assert heading_only.layers["anchoring"].populations == pops[:5] + boot + drift
+    k = ConnectomeConfig().anchoring.drift_levels
+    compass = 4 * 360 + 2 + 3
+    assert heading_only.network.n_neurons == off.network.n_neurons + compass + 2 + 2 * k + 2
     # the ablation keeps the comparator but not its path to the rotation counters
     no_heading = Connectome({"anchoring": {"enabled": True, "heading": False}})
     assert "hd_cmp_rot" in on.network.projections
@@ -35,10 +39,16 @@ def test_off_by_default_and_off_is_the_network_of_before():
     assert graded.network.populations["hd_cmp_fast"].threshold == 3
     assert graded.network.projections["hd_cmp_fast_rot"].weights[1, 1] == 0.05
     assert "hd_cmp_fast" not in on.network.populations
-    # the boot latch (off by default): every bearing seen in the first boot_s latches
+    # the boot (3 s by default): every bearing seen in the first boot_s is counted 20x
+    # faster (boot_gain; 0: it latches at once)
     boot = Connectome({"anchoring": {"enabled": True, "boot_s": 2.0}})
     assert boot.network.populations["wom_boot_timer"].threshold == 200  # ticks
-    assert "wom_boot" not in on.network.populations
+    assert on.network.populations["wom_boot_timer"].threshold == 300
+    assert on.network.multiplies["wom_boot_latch"].post == "wom_count"
+    at_once = Connectome({"anchoring": {"enabled": True, "boot_gain": 0}})
+    assert at_once.network.multiplies["wom_boot_latch"].post == "wom"
+    no_boot = Connectome({"anchoring": {"enabled": True, "boot_s": 0}})
+    assert "wom_boot" not in no_boot.network.populations
 
 
 def test_bad_settings_name_the_field():
@@ -76,7 +86,7 @@ def test_the_boot_latch_remembers_the_first_view_at_once():
     from gridbot.connectome import Brain
 
     for boot, expect in ((0.05, [270]), (0.0, [])):
-        cfg = {"anchoring": {"enabled": True, "boot_s": boot}}
+        cfg = {"anchoring": {"enabled": True, "boot_s": boot, "boot_gain": 0.0}}
         brain = Brain(Connectome(cfg))
         ang = np.radians(brain.encoder.ray_angles_deg)
         scan = 1.0 / np.cos(ang)
@@ -84,3 +94,28 @@ def test_the_boot_latch_remembers_the_first_view_at_once():
         for _ in range(3):
             brain.step(scan, np.full(scan.size, -1), (0.0, 0.0))
         assert np.flatnonzero(brain.spikes("wom")).tolist() == expect
+
+
+def _frames_to_latch(cfg: dict, frames: int = 400) -> int | None:
+    """Ticks of a wall seen square ahead (heading 90: its normal 270) until 270 latches."""
+    from gridbot.connectome import Brain
+
+    brain = Brain(Connectome(cfg))
+    ang = np.radians(brain.encoder.ray_angles_deg)
+    scan = 1.0 / np.cos(ang)
+    brain.reset(90.0, (0.0, 0.0))
+    for t in range(frames):
+        brain.step(scan, np.full(scan.size, -1), (0.0, 0.0))
+        if brain.spikes("wom")[270]:
+            return t + 1
+    return None
+
+
+def test_the_boot_counts_the_first_views_faster():
+    """The default boot (3 s, gain 20): a wall seen from the first tick is remembered
+    after about a tenth of the frames the count needs later (tau 10 s, rate 0.2: ~220
+    frames of a bearing seen in every frame), and not at once."""
+    slow = _frames_to_latch({"anchoring": {"enabled": True, "boot_s": 0.0}})
+    fast = _frames_to_latch({"anchoring": {"enabled": True}})
+    assert slow is not None and 180 <= slow <= 260
+    assert fast is not None and 5 <= fast <= slow / 10

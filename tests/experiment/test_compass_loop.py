@@ -74,15 +74,19 @@ def test_the_compass_holds_a_drifting_heading(drifting):
     assert err["on"].max() <= 0.3 * err["off"].max()
     assert err["on"][-500:].max() <= 2.0  # held, not merely slowed
     data = RunData(drifting["on"][1])
+    a = ConnectomeConfig().anchoring
     ticks, cells = data.spikes("hd_cmp")
-    # the net correction (CW spikes - CCW spikes) x 0.02 deg: most of the 9 deg the bias
-    # turned the ring CCW
-    net = ((cells == 0).sum() - (cells == 1).sum()) * ConnectomeConfig().anchoring.correction_deg
-    assert 0.6 * 9.0 <= net <= 1.1 * 9.0
+    # the net correction (CW spikes - CCW spikes) x 0.01 deg, and the slow term's, which
+    # learned part of the drift: together most of the 9 deg the bias turned the ring CCW
+    net = ((cells == 0).sum() - (cells == 1).sum()) * a.correction_deg
+    _t, out = data.spikes("hdd_out")
+    learned = ((out == 0).sum() - (out == 1).sum()) * a.drift_correction_deg
+    assert learned >= 1.0
+    assert 0.6 * 9.0 <= net + learned <= 1.1 * 9.0
     (wf,) = drifting["on"][0]["stages"]  # the report counts the same spikes
-    assert wf["heading_corrections"]["cw"] - wf["heading_corrections"]["ccw"] == round(
-        net / ConnectomeConfig().anchoring.correction_deg
-    )
+    hc = wf["heading_corrections"]
+    assert hc["cw"] - hc["ccw"] == round(net / a.correction_deg)
+    assert hc["drift_cw"] - hc["drift_ccw"] == round(learned / a.drift_correction_deg)
     assert (drifting["on"][1] / "figures" / "errors.png").stat().st_size > 10_000
     _t, wom = data.spikes("wom", start=data.n_ticks - 1)
     # what it remembers: the maze's four wall normals (0, 90, 180, 270 degrees), a few

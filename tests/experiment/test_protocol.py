@@ -79,3 +79,27 @@ def test_the_camera_scan_follows_the_connectome_field_of_view(tiny_protocol):
     span = np.degrees(np.ptp(wide.base.ray_angles))
     assert abs(span - 87.0) < 1e-9 and len(wide.base.ray_angles) == 88
     assert np.allclose(wide.brain.encoder.ray_angles_deg, np.degrees(wide.base.ray_angles))
+
+
+def test_a_real_robots_odometry_comes_with_a_real_camera(tiny_protocol):
+    """``depth_noise: auto`` (the default): the D435's noise under ``wheel`` and
+    ``wheel-poor``, the exact scan under ``ideal``; an explicit name wins either way, and
+    the agent's world gets that camera."""
+    import dataclasses
+
+    from gridbot.connectome import ConnectomeConfig
+    from gridbot.experiment.loop.agent import Agent
+    from gridbot.experiment.protocol import OdometryNoise, depth_noise_name
+    from gridbot.world import Maze
+
+    assert Protocol().depth_noise == "auto"
+    for kind, want in (("ideal", "none"), ("wheel", "d435"), ("wheel-poor", "d435")):
+        p = dataclasses.replace(tiny_protocol, odometry=OdometryNoise(kind))
+        assert depth_noise_name(p) == want
+        assert depth_noise_name(dataclasses.replace(p, depth_noise="none")) == "none"
+        assert depth_noise_name(dataclasses.replace(p, depth_noise="d435")) == "d435"
+        agent = Agent(Maze.default(), p, 3, ConnectomeConfig())
+        assert (agent.base.depth_noise is not None) == (want == "d435")
+    with pytest.raises(ValidationError, match="Protocol.depth_noise.*auto"):
+        Protocol(depth_noise="realsense")
+    assert Protocol.from_dict(Protocol().to_dict()).depth_noise == "auto"

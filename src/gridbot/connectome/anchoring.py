@@ -21,13 +21,17 @@ frame, and a view that lies turned against the memory turns the ring back.
   ``memory_rate`` sets its latch in ``wom`` (n_hd, self-excitation d1): the remembered
   wall orientations. Options: ``memory_exclusion`` (a latch holds its neighbours'
   counts down), ``boot_s`` (``wom_boot``, ``wom_boot_timer``, ``wom_boot_off``: for
-  that long after reset every bearing seen latches at once).
+  that long after reset every bearing seen latches at once; with ``boot_gain`` > 0 it
+  is counted that many times faster instead).
 - ``hd_cmp`` (2: CW, CCW): the comparator. ``hd_cmp[CCW] = sum_q sum_{s=1..window}
   ABN[q] x (WOM[q+s] - WOM[q-s])`` (d1 memory; excitatory and inhibitory trees): it
   fires when more seen bearings match the memory turned CCW than turned CW, by at
   least ``imbalance``: the heading lies further CCW than the ring holds; ``hd_cmp[CW]``
   the mirror. ``hd_cmp_fast`` (only with ``fast_imbalance`` > 0): the same trees at a
   higher threshold, each spike ``fast_correction_deg``.
+- ``hdd_*`` (only with ``drift_levels`` > 0; :mod:`gridbot.connectome.heading_drift`):
+  the odometry's heading drift per metre, learned from the comparator's corrections and
+  given back as rotation charge per metre driven.
 - ``hd_cmp -> rot`` and ``rot_fine`` (d1; not with ``heading: false``): each
   comparator spike is ``correction_deg`` degrees of extra rotation charge, given as the
   odometry encoder gives a turn (+ to one counter of each signed pair, - to its
@@ -45,6 +49,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
+from gridbot.connectome.heading_drift import add_heading_drift
 from gridbot.connectome.units import counter, identity, threshold_unit
 from gridbot.connectome.wall_memory import add_wall_memory
 from gridbot.engine import Multiply, Network, Population, Projection
@@ -96,8 +101,12 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
         net.add(Projection("wom_boot_off_hold", "wom_boot_off", "wom_boot_off", 1.0, delay=1))
         net.add(Projection("wom_boot_stop", "wom_boot_off", "wom_boot", EXCLUDE, delay=1,
                            sign="inh"))  # fmt: skip
-        net.add(Multiply("wom_boot_latch", "wom", "abn", np.arange(n)[None, :], "wom_boot",
-                         np.array([0])))  # fmt: skip
+        if a.boot_gain > 0:  # counted faster: a bearing seen in a few frames latches
+            net.add(Multiply("wom_boot_latch", "wom_count", "abn", np.arange(n)[None, :],
+                             "wom_boot", np.array([0]), a_weight=a.boot_gain))  # fmt: skip
+        else:  # at once
+            net.add(Multiply("wom_boot_latch", "wom", "abn", np.arange(n)[None, :], "wom_boot",
+                             np.array([0])))  # fmt: skip
     # the comparator: the view's bearings matched against the memory shifted each way
     net.add(threshold_unit("hd_cmp", 2, dt, threshold=a.imbalance))
     q = np.repeat(np.arange(n), a.window)
@@ -121,6 +130,10 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
                          a_delay=1, sign="inh"))  # fmt: skip
         cmps.append(("hd_cmp_fast", a.fast_correction_deg))
         names.insert(5, "hd_cmp_fast")
+    if a.drift_levels:  # the slow term: the odometry's drift per metre, learned
+        drift, out = add_heading_drift(net, cfg)
+        cmps.append((out, a.drift_correction_deg))
+        names += drift
     m = cfg.head_direction.fine_steps - 1
     for cmp, g in cmps:
         same, other = identity(2, g), np.ones((2, 2)) * g - identity(2, g)

@@ -12,7 +12,8 @@ from gridbot.errors import ConfigTypeError
 @dataclass(frozen=True)
 class AnchoringConfig(_Section):
     """The wall compass and the wall memory (``gridbot.connectome.anchoring``,
-    ``gridbot.connectome.wall_memory``; ``enabled`` is off by default).
+    ``gridbot.connectome.wall_memory``, ``gridbot.connectome.heading_drift``; ``enabled``
+    is off by default).
 
     heading, position: which of the two correct (the ablations; with ``heading`` off the
     compass still compares, but its spikes reach no counter). The transduction: span, flat,
@@ -21,11 +22,18 @@ class AnchoringConfig(_Section):
     normal bearing cell needs to fire. The compass: tau_memory, memory_rate (a bearing is
     remembered once seen in that share of the frames over about ``tau_memory`` seconds);
     memory_exclusion (cells each side a remembered bearing keeps from latching; 0: none);
-    boot_s (for that long after reset every bearing seen latches at once, while the
-    calibrated heading is exact; 0: off); window (the comparator's reach each side of the
-    ring's bump, HDC cells); imbalance (by how many matches one side must outnumber the
-    other); correction_deg (rotation charge per comparator spike, degrees); fast_imbalance,
-    fast_correction_deg (a second comparator at that imbalance, with that charge; 0: none).
+    boot_s (for that long after reset, while the calibrated heading is exact, what is
+    seen is remembered faster; 0: off); boot_gain (a bearing seen during the boot is
+    counted that many times faster; 0: it latches at once); window (the comparator's
+    reach each side of the ring's bump, HDC cells); imbalance (by how many matches one
+    side must outnumber the other); correction_deg (rotation charge per comparator
+    spike, degrees); fast_imbalance, fast_correction_deg (a second comparator at that
+    imbalance, with that charge; 0: none).
+    The drift term (``gridbot.connectome.heading_drift``): drift_levels (latches per
+    direction; 0: none), drift_step (degrees per metre driven the first level adds),
+    drift_growth (each further level's step is the previous one's times this),
+    drift_count (net comparator spikes one way per level set or cleared),
+    drift_correction_deg (rotation charge per output spike, degrees).
     The wall memory: position_min_votes (chords a wall-distance cell needs), position_range
     (the farthest wall used, m), position_A (the place cells' learning rate),
     position_recall (the recalled weight a wall phase needs), position_window (the
@@ -44,12 +52,18 @@ class AnchoringConfig(_Section):
     tau_memory: float = 10.0
     memory_rate: float = 0.2
     memory_exclusion: int = 0
-    boot_s: float = 0.0
+    boot_s: float = 3.0
+    boot_gain: float = 20.0
     window: int = 6
     imbalance: float = 1.0
     correction_deg: float = 0.01
     fast_imbalance: float = 0.0
     fast_correction_deg: float = 0.05
+    drift_levels: int = 60
+    drift_step: float = 0.05
+    drift_growth: float = 1.0
+    drift_count: int = 50
+    drift_correction_deg: float = 0.05
     position_min_votes: int = 3
     position_range: float = 1.0
     position_A: float = 0.02
@@ -67,11 +81,17 @@ class AnchoringConfig(_Section):
         ("memory_rate", PROB),
         ("memory_exclusion", {"low": 0, "integer": True}),
         ("boot_s", NONNEG),
+        ("boot_gain", NONNEG),
         ("window", {"low": 1, "integer": True}),
         ("imbalance", POS),
         ("correction_deg", POS),
         ("fast_imbalance", NONNEG),
         ("fast_correction_deg", POS),
+        ("drift_levels", {"low": 0, "integer": True}),
+        ("drift_step", POS),
+        ("drift_growth", {"low": 1.0}),
+        ("drift_count", {"low": 1, "integer": True}),
+        ("drift_correction_deg", POS),
         ("position_min_votes", {"low": 1, "integer": True}),
         ("position_range", POS),
         ("position_A", PROB),

@@ -144,14 +144,23 @@ class Protocol:
     #: ``python``: the readable reference loop, one Python call per part per tick. Both
     #: give the same run (tested); ``backend: numpy`` needs ``loop: python``.
     loop: Literal["compiled", "python"] = "compiled"
-    #: the camera's range noise and dropouts: ``none`` (the exact scan) or ``d435`` (a
-    #: stereo RGB-D camera's, world/depth_noise.py)
-    depth_noise: Literal["none", "d435"] = "none"
+    #: the camera's range noise and dropouts: ``none`` (the exact scan), ``d435`` (a
+    #: stereo RGB-D camera's, world/depth_noise.py) or ``auto`` (the default: ``d435``
+    #: with a real robot's odometry, ``wheel`` and ``wheel-poor``; ``none`` otherwise,
+    #: the paper's condition)
+    depth_noise: Literal["auto", "none", "d435"] = "auto"
 
     def __post_init__(self) -> None:
         from gridbot.world.depth_noise import model
 
-        model(self.depth_noise)  # a name it knows, or the error naming the field
+        if self.depth_noise != AUTO:
+            try:
+                model(self.depth_noise)  # a name it knows
+            except ValidationError:
+                raise ValidationError(
+                    f"Protocol.depth_noise: one of ['auto', 'none', 'd435'] "
+                    f"(got {self.depth_noise!r}); 'auto' is d435 under wheel odometry"
+                ) from None
         if not self.stages:
             raise ValidationError("Protocol.stages: give at least one stage")
         names = [s.name for s in self.stages]
@@ -288,11 +297,25 @@ class Protocol:
         return cls.from_dict(read_yaml(path) or {}, where=f"{path}: protocol")
 
 
+#: ``protocol.depth_noise``'s default: the camera of the odometry's robot
+AUTO = "auto"
+#: the odometry conditions of a real robot, whose camera is a real one too (``auto``)
+REAL_ROBOT_ODOMETRY = ("wheel", "wheel-poor")
+
+
+def depth_noise_name(protocol: Protocol) -> str:
+    """The camera noise model ``protocol`` runs with (``auto`` resolved: ``d435`` under
+    ``wheel`` and ``wheel-poor`` odometry, ``none`` otherwise)."""
+    if protocol.depth_noise != AUTO:
+        return protocol.depth_noise
+    return "d435" if protocol.odometry.kind in REAL_ROBOT_ODOMETRY else "none"
+
+
 def depth_noise_for(protocol: Protocol):
     """The world's camera noise model for ``protocol`` (None: the exact scan)."""
     from gridbot.world.depth_noise import model
 
-    return model(protocol.depth_noise)
+    return model(depth_noise_name(protocol))
 
 
 def scan_for(fov_deg: float, rate_hz: float = 100.0) -> ScanConfig:

@@ -252,11 +252,11 @@ def plot_errors(
             net[::step],
             lw=0.8,
             color="C2",
-            label=f"net heading correction by the wall compass ({net[-1]:+.1f}° at the end)",
+            label=f"net heading correction by the anchoring ({net[-1]:+.1f}° at the end)",
         )
         r.set_ylabel("net correction (°)", color="C2", fontsize=8)
         r.tick_params(axis="y", colors="C2", labelsize=7)
-        r.legend(loc="upper center", fontsize=7)  # fmt: skip
+        r.legend(loc="upper right", fontsize=7)  # fmt: skip
     p.plot(t, pos_err, lw=0.6, color="C0", label=_quote(pos_err, " m"))
     top = max(position_floor_m, 1.1 * pos_err.max(initial=0.0))
     if clearance is not None:

@@ -24,8 +24,10 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: (boundary_laps, obstacle_laps per stage) and measures boundary_followed on the space the
 #: robot's centre can reach (the v4 figure: boundary_followed_cells). Changelog:
 #: docs/experiment.md; 6 reads the decoded position unwrapped; 7 adds the wall compass's
-#: heading corrections per stage (``heading_corrections``: None without ``anchoring``)
-REPORT_VERSION = 7
+#: heading corrections per stage (``heading_corrections``: None without ``anchoring``);
+#: 8 adds the anchoring's slow term's spikes to them (``drift_cw``, ``drift_ccw``,
+#: ``drift_net_deg``)
+REPORT_VERSION = 8
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -48,16 +50,22 @@ def contacts(data: RunData, counters: Counters) -> dict:
 
 def heading_corrections(data: RunData) -> dict:
     """Per stage, the wall compass's comparator spikes (``anchoring``): ``cw``, ``ccw``
-    and the net rotation charge they gave (``net_deg``, CCW positive); {} without it."""
+    and the net rotation charge they gave (``net_deg``, CCW positive), and the same of
+    the slow term that learned the odometry's drift (``drift_cw``, ``drift_ccw``,
+    ``drift_net_deg``; 0 without it); {} without the anchoring."""
     if data.compass_spikes is None:
         return {}
-    g = data.connectome_config.anchoring.correction_deg
-    ticks, cells = data.compass_spikes
+    a = data.connectome_config.anchoring
+    sources = [("", data.compass_spikes, a.correction_deg)]
+    empty = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+    sources.append(("drift_", data.drift_spikes or empty, a.drift_correction_deg))
     out = {}
     for sp in data.stages:
-        c = cells[(ticks >= sp.start) & (ticks < sp.stop)]
-        cw, ccw = int((c == 0).sum()), int((c == 1).sum())
-        out[sp.name] = {"cw": cw, "ccw": ccw, "net_deg": (ccw - cw) * g}
+        out[sp.name] = {}
+        for key, (ticks, cells), g in sources:
+            c = cells[(ticks >= sp.start) & (ticks < sp.stop)]
+            cw, ccw = int((c == 0).sum()), int((c == 1).sum())
+            out[sp.name] |= {f"{key}cw": cw, f"{key}ccw": ccw, f"{key}net_deg": (ccw - cw) * g}
     return out
 
 
@@ -242,7 +250,8 @@ def markdown(rep: dict) -> str:
                 + "; ".join(
                     f"{st['name']} {st['heading_corrections']['cw']} / "
                     f"{st['heading_corrections']['ccw']}, "
-                    f"{st['heading_corrections']['net_deg']:+.1f}°"
+                    f"{st['heading_corrections']['net_deg']:+.1f}°, learned drift "
+                    f"{st['heading_corrections']['drift_net_deg']:+.1f}°"
                     for st in rep["stages"]
                     if st.get("heading_corrections")
                 )

@@ -289,6 +289,12 @@ class RunData(LearnedNetwork):
         read once for the report and its figure; None without ``anchoring``."""
         return self.spikes("hd_cmp") if "hd_cmp" in self.layers else None
 
+    @cached_property
+    def drift_spikes(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(ticks, cells)`` of the anchoring's slow term (``hdd_out``: 0 CW, 1 CCW): the
+        odometry's learned drift given back; None without it."""
+        return self.spikes("hdd_out") if "hdd_out" in self.layers else None
+
     def collisions(self) -> np.ndarray:
         """Ticks of the contact onsets (robot touching a wall)."""
         with self._file() as f:
