@@ -189,15 +189,12 @@ def test_score_is_map_quality_of_the_replayed_memory(box):
 @pytest.fixture(scope="module")
 def scanned_run(tmp_path_factory):
     """A finished tiny run (tests/conftest.py's stages) of the default maze with its scans."""
+    from tests.conftest import TINY_STAGES
+
     from gridbot.experiment.loop.run import Run
     from gridbot.experiment.protocol import Protocol
 
-    stages = [
-        {"name": "wall_follow", "seconds": 10.0, "strategy": "wall_follow"},
-        {"name": "explore", "seconds": 8.0, "strategy": "explore"},
-        {"name": "blind", "seconds": 6.0, "strategy": "blind", "vision": False},
-    ]
-    protocol = Protocol.from_dict({"stages": stages, "record_scan": True})
+    protocol = Protocol.from_dict({"stages": TINY_STAGES, "record_scan": True})
     out = tmp_path_factory.mktemp("fine") / "run"
     Run(out, Maze.default(), protocol, seed=3, progress=False).execute()
     return out

@@ -151,16 +151,13 @@ class Protocol:
     depth_noise: Literal["auto", "none", "d435"] = "auto"
 
     def __post_init__(self) -> None:
-        from gridbot.world.depth_noise import model
+        from gridbot.world.depth_noise import MODELS
 
-        if self.depth_noise != AUTO:
-            try:
-                model(self.depth_noise)  # a name it knows
-            except ValidationError:
-                raise ValidationError(
-                    f"Protocol.depth_noise: one of ['auto', 'none', 'd435'] "
-                    f"(got {self.depth_noise!r}); 'auto' is d435 under wheel odometry"
-                ) from None
+        if self.depth_noise not in (AUTO, *MODELS):
+            raise ValidationError(
+                f"Protocol.depth_noise: one of {[AUTO, *MODELS]} (got {self.depth_noise!r}); "
+                f"'auto' is d435 under wheel odometry"
+            )
         if not self.stages:
             raise ValidationError("Protocol.stages: give at least one stage")
         names = [s.name for s in self.stages]

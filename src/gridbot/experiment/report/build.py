@@ -53,16 +53,12 @@ def heading_corrections(data: RunData) -> dict:
     and the net rotation charge they gave (``net_deg``, CCW positive), and the same of
     the slow term that learned the odometry's drift (``drift_cw``, ``drift_ccw``,
     ``drift_net_deg``; 0 without it); {} without the anchoring."""
-    if data.compass_spikes is None:
+    if data.heading_charge is None:
         return {}
-    a = data.connectome_config.anchoring
-    sources = [("", data.compass_spikes, a.correction_deg)]
-    empty = (np.zeros(0, np.int64), np.zeros(0, np.int64))
-    sources.append(("drift_", data.drift_spikes or empty, a.drift_correction_deg))
     out = {}
     for sp in data.stages:
         out[sp.name] = {}
-        for key, (ticks, cells), g in sources:
+        for key, ticks, cells, g in data.heading_charge:
             c = cells[(ticks >= sp.start) & (ticks < sp.stop)]
             cw, ccw = int((c == 0).sum()), int((c == 1).sum())
             out[sp.name] |= {f"{key}cw": cw, f"{key}ccw": ccw, f"{key}net_deg": (ccw - cw) * g}

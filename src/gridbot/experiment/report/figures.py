@@ -178,13 +178,10 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
     axes = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 0.35))
     clearance = data.border_near_m - maze.robot.radius
     corrections = None
-    if data.compass_spikes is not None:  # the anchoring's net rotation charge over time
-        a = data.connectome_config.anchoring
-        parts = [(*data.compass_spikes, a.correction_deg)]
-        if data.drift_spikes is not None:  # and its slow term's
-            parts.append((*data.drift_spikes, a.drift_correction_deg))
-        c_ticks = np.concatenate([t for t, _c, _g in parts])
-        charge = np.concatenate([np.where(c == 1, g, -g) for _t, c, g in parts])
+    if data.heading_charge is not None:  # the anchoring's net rotation charge over time
+        parts = data.heading_charge
+        c_ticks = np.concatenate([t for _k, t, _c, _g in parts])
+        charge = np.concatenate([np.where(c == 1, g, -g) for _k, _t, c, g in parts])
         order = np.argsort(c_ticks, kind="stable")
         corrections = (c_ticks[order] * dt, np.cumsum(charge[order]))
     plot_errors(ticks * dt, herr, perr, clearance=clearance, axes=axes,

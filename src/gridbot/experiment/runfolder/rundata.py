@@ -35,6 +35,9 @@ from gridbot.experiment.runfolder.learned import LearnedNetwork
 
 #: spikes read per chunk when filtering one layer out of the whole network's spikes
 _CHUNK = 1 << 22
+#: the anchoring's populations whose spikes are rotation charge: (report key prefix,
+#: population, the anchoring field giving its degrees per spike)
+HEADING_CHARGE = (("", "hd_cmp", "correction_deg"), ("drift_", "hdd_out", "drift_correction_deg"))
 
 
 @dataclass(frozen=True)
@@ -284,16 +287,17 @@ class RunData(LearnedNetwork):
         return ticks, herr, perr
 
     @cached_property
-    def compass_spikes(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """``(ticks, cells)`` of the wall compass's comparator (``hd_cmp``: 0 CW, 1 CCW),
-        read once for the report and its figure; None without ``anchoring``."""
-        return self.spikes("hd_cmp") if "hd_cmp" in self.layers else None
-
-    @cached_property
-    def drift_spikes(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """``(ticks, cells)`` of the anchoring's slow term (``hdd_out``: 0 CW, 1 CCW): the
-        odometry's learned drift given back; None without it."""
-        return self.spikes("hdd_out") if "hdd_out" in self.layers else None
+    def heading_charge(self) -> list[tuple[str, np.ndarray, np.ndarray, float]] | None:
+        """The anchoring's spikes that are rotation charge (0 CW, 1 CCW), read once for
+        the report and its figure: ``(key, ticks, cells, degrees per spike)`` for the
+        compass's comparator (``hd_cmp``, key ``""``) and the slow term (``hdd_out``, key
+        ``"drift_"``; no spikes when the connectome has none); None without anchoring."""
+        if "hd_cmp" not in self.layers:
+            return None
+        a = self.connectome_config.anchoring
+        none = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+        return [(key, *(self.spikes(pop) if pop in self.layers else none), getattr(a, g))
+                for key, pop, g in HEADING_CHARGE]  # fmt: skip
 
     def collisions(self) -> np.ndarray:
         """Ticks of the contact onsets (robot touching a wall)."""
