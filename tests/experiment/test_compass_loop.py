@@ -108,6 +108,30 @@ def learned(tmp_path_factory):
     return out
 
 
+def test_the_report_counts_the_wall_memorys_corrections(learned):
+    """report v9: per stage, the wall memory's comparator spikes and their net charge
+    (with ideal odometry they fire too: the place fields' walls are learned with the
+    0.25 m module's rounding, docs/results.md); none without the anchoring."""
+    import json
+
+    from gridbot.experiment.runfolder.rundata import RunData
+
+    data = RunData(learned / "on")
+    m = data.connectome_config.anchoring.correction_m
+    (st,) = json.loads((learned / "on" / "report.json").read_text())["stages"]
+    pc = st["position_corrections"]
+    fired = 0
+    for axis in "xy":
+        _t, cells = data.spikes(f"perr_{axis}")
+        minus, plus = int((cells == 0).sum()), int((cells == 1).sum())
+        fired += minus + plus
+        assert (pc[f"{axis}_minus"], pc[f"{axis}_plus"]) == (minus, plus)
+        assert pc[f"net_{axis}_m"] == pytest.approx((plus - minus) * m)
+    assert fired > 0
+    (off,) = json.loads((learned / "off" / "report.json").read_text())["stages"]
+    assert off["position_corrections"] is None and off["heading_corrections"] is None
+
+
 def _kidnapped(learned, tmp_path, name, dx, kidnap=True):
     """The learned map's run continued for a minute with the robot carried ``dx`` metres
     along its heading (the brain not told); the position error over that minute."""

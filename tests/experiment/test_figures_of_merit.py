@@ -18,8 +18,9 @@ from gridbot.world import Maze
 
 def test_report_figures_are_shares_or_null(finished_run):
     rep = json.loads((finished_run / "report.json").read_text())
-    assert rep["report_version"] == REPORT_VERSION == 8
+    assert rep["report_version"] == REPORT_VERSION == 9
     assert all(st["heading_corrections"] is None for st in rep["stages"])  # no anchoring
+    assert all(st["position_corrections"] is None for st in rep["stages"])
     shares = [rep[k] for k in ("coverage", "coverage_pc0", "coverage_pc1", "coverage_near",
                                "coverage_near_pc0", "coverage_near_pc1", "map_precision",
                                "map_recall", "map_near_recall", "map_precision_tol")]  # fmt: skip

@@ -219,6 +219,7 @@ def plot_errors(
     t, heading_err, pos_err, clearance=None, axes=None, collisions_s=None, *,
     stages: Sequence[StageTimes] = (), odometry: str | None = None,
     heading_floor_deg: float = 1.0, position_floor_m: float = 0.05, corrections=None,
+    position_corrections=None,
 ) -> np.ndarray:  # fmt: skip
     """(g) three panels over robot time: heading error (deg), position error (m) with the
     wall ``clearance`` and the wall-contact onsets (``collisions_s``, robot seconds), and
@@ -227,7 +228,9 @@ def plot_errors(
     ``heading_floor_deg`` / ``position_floor_m``, so the rounding-level errors of ideal
     odometry read as a flat zero (their size is written in the panel) and a drift of tens of
     degrees still fits. ``corrections``: ``(t_s, net_deg)``, the wall compass's
-    cumulative heading correction, drawn on the heading panel's right axis."""
+    cumulative heading correction, drawn on the heading panel's right axis;
+    ``position_corrections``: ``[(t_s, net_x_m), (t_s, net_y_m)]``, the wall memory's
+    cumulative position corrections, on the position panel's right axis (cm)."""
     if axes is None:
         fig = Figure(figsize=(7.5, 6), layout="constrained")
         axes = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 0.35))
@@ -257,6 +260,18 @@ def plot_errors(
         r.set_ylabel("net correction (°)", color="C2", fontsize=8)
         r.tick_params(axis="y", colors="C2", labelsize=7)
         r.legend(loc="upper right", fontsize=7)  # fmt: skip
+    if position_corrections is not None and any(len(ts) for ts, _n in position_corrections):
+        r = p.twinx()
+        for (ts, net), axis, colour in zip(position_corrections, "xy", ("C2", "C4"), strict=True):
+            ts, net = np.asarray(ts, float) / 60, 100 * np.asarray(net, float)
+            if not ts.size:
+                continue
+            step = max(1, ts.size // 4000)
+            r.plot(ts[::step], net[::step], lw=0.8, color=colour,
+                   label=f"net {axis} correction by the anchoring ({net[-1]:+.1f} cm)")  # fmt: skip
+        r.set_ylabel("net correction (cm)", color="C2", fontsize=8)
+        r.tick_params(axis="y", colors="C2", labelsize=7)
+        r.legend(loc="upper right", fontsize=7)
     p.plot(t, pos_err, lw=0.6, color="C0", label=_quote(pos_err, " m"))
     top = max(position_floor_m, 1.1 * pos_err.max(initial=0.0))
     if clearance is not None:
@@ -267,7 +282,7 @@ def plot_errors(
     handles = p.get_legend_handles_labels()[0]
     if not all(s.vision for s in stages):
         handles.append(stage_legend_handle())
-    p.legend(handles=handles, loc="best", fontsize=7)
+    p.legend(handles=handles, loc="upper left" if position_corrections else "best", fontsize=7)
     c.eventplot(collisions_s / 60, lineoffsets=0.5, linelengths=0.8, lw=0.6, colors="k")
     c.set_ylim(0, 1)
     c.set_yticks([])

@@ -26,8 +26,10 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: docs/experiment.md; 6 reads the decoded position unwrapped; 7 adds the wall compass's
 #: heading corrections per stage (``heading_corrections``: None without ``anchoring``);
 #: 8 adds the anchoring's slow term's spikes to them (``drift_cw``, ``drift_ccw``,
-#: ``drift_net_deg``)
-REPORT_VERSION = 8
+#: ``drift_net_deg``); 9 adds the graded comparator's (``fast_*``), counts no rotation
+#: charge in the ``heading: false`` ablation, and adds the wall memory's position
+#: corrections per stage (``position_corrections``: None without it)
+REPORT_VERSION = 9
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -48,21 +50,39 @@ def contacts(data: RunData, counters: Counters) -> dict:
     return out
 
 
-def heading_corrections(data: RunData) -> dict:
-    """Per stage, the wall compass's comparator spikes (``anchoring``): ``cw``, ``ccw``
-    and the net rotation charge they gave (``net_deg``, CCW positive), and the same of
-    the slow term that learned the odometry's drift (``drift_cw``, ``drift_ccw``,
-    ``drift_net_deg``; 0 without it); {} without the anchoring."""
-    if data.heading_charge is None:
-        return {}
+def _per_stage(data: RunData, parts: list, keys) -> dict:
+    """Per stage, the spikes of each signed pair in ``parts`` (``(name, ticks, cells,
+    unit per spike)``, cell 0 the negative side): ``keys(name, neg, pos, net)`` gives the
+    entries, ``net = (pos - neg) x unit``."""
     out = {}
     for sp in data.stages:
         out[sp.name] = {}
-        for key, ticks, cells, g in data.heading_charge:
+        for name, ticks, cells, g in parts:
             c = cells[(ticks >= sp.start) & (ticks < sp.stop)]
-            cw, ccw = int((c == 0).sum()), int((c == 1).sum())
-            out[sp.name] |= {f"{key}cw": cw, f"{key}ccw": ccw, f"{key}net_deg": (ccw - cw) * g}
+            neg, pos = int((c == 0).sum()), int((c == 1).sum())
+            out[sp.name] |= keys(name, neg, pos, (pos - neg) * g)
     return out
+
+
+def heading_corrections(data: RunData) -> dict:
+    """Per stage, the wall compass's comparator spikes (``anchoring``): ``cw``, ``ccw``
+    and the net rotation charge they gave (``net_deg``, CCW positive), and the same of
+    its graded second comparator (``fast_*``) and of the slow term that learned the
+    odometry's drift (``drift_*``; 0 without them); {} without the anchoring."""
+    if data.heading_charge is None:
+        return {}
+    return _per_stage(data, data.heading_charge, lambda k, cw, ccw, net: {
+        f"{k}cw": cw, f"{k}ccw": ccw, f"{k}net_deg": net})  # fmt: skip
+
+
+def position_corrections(data: RunData) -> dict:
+    """Per stage, the wall memory's comparator spikes (``anchoring.position``): along x
+    and y, ``x_minus``, ``x_plus``, ... and the net position charge they gave
+    (``net_x_m``, ``net_y_m``: + is east / north); {} without the wall memory."""
+    if data.position_charge is None:
+        return {}
+    return _per_stage(data, data.position_charge, lambda a, minus, plus, net: {
+        f"{a}_minus": minus, f"{a}_plus": plus, f"net_{a}_m": net})  # fmt: skip
 
 
 def build_report(data: RunData, counters: Counters, status: str, wall_seconds: float,
@@ -87,7 +107,7 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
         states = [st["state"] for st in data.checkpoint["strategies"]]
     robot_s = data.n_ticks * data.dt
     protocol = data.protocol
-    corrections = heading_corrections(data)
+    corrections, moved = heading_corrections(data), position_corrections(data)
     return {
         "report_version": REPORT_VERSION,
         "status": status,
@@ -103,6 +123,7 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
                 "stall_reflexes": state.get("reflexes", 0 if st.strategy == "blind" else None),
                 # the wall compass's comparator spikes (None: no anchoring)
                 "heading_corrections": corrections.get(sp.name),
+                "position_corrections": moved.get(sp.name),
                 # the wall-follower's laps closed, read from spikes (None: not a follower)
                 **{
                     k: state.get(k, 0 if st.strategy == "wall_follow" else None)
@@ -253,6 +274,20 @@ def markdown(rep: dict) -> str:
                 )
             ]
             if any(st.get("heading_corrections") for st in rep["stages"])
+            else []
+        ),
+        *(
+            [
+                "- position corrections by the wall memory (comparator spikes x - / +, "
+                "y - / +, net): "
+                + "; ".join(
+                    f"{st['name']} {pc['x_minus']} / {pc['x_plus']}, {pc['y_minus']} / "
+                    f"{pc['y_plus']}, {pc['net_x_m']:+.3f} m / {pc['net_y_m']:+.3f} m"
+                    for st in rep["stages"]
+                    if (pc := st.get("position_corrections"))
+                )
+            ]
+            if any(st.get("position_corrections") for st in rep["stages"])
             else []
         ),
         f"- position error: final {rep['position_error_m']['final']:.3f} m, "

@@ -184,8 +184,13 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
         charge = np.concatenate([np.where(c == 1, g, -g) for _k, _t, c, g in parts])
         order = np.argsort(c_ticks, kind="stable")
         corrections = (c_ticks[order] * dt, np.cumsum(charge[order]))
+    moved = None
+    if data.position_charge is not None:  # the wall memory's net position charge, x and y
+        moved = [(t * dt, np.cumsum(np.where(c == 1, m, -m))) for _a, t, c, m in
+                 data.position_charge]  # fmt: skip
     plot_errors(ticks * dt, herr, perr, clearance=clearance, axes=axes,
                 collisions_s=data.collisions() * dt, stages=times,
-                odometry=data.protocol.odometry.kind, corrections=corrections)  # fmt: skip
+                odometry=data.protocol.odometry.kind, corrections=corrections,
+                position_corrections=moved)  # fmt: skip
     _save(fig, errors)
     return paths

@@ -37,7 +37,11 @@ from gridbot.experiment.runfolder.learned import LearnedNetwork
 _CHUNK = 1 << 22
 #: the anchoring's populations whose spikes are rotation charge: (report key prefix,
 #: population, the anchoring field giving its degrees per spike)
-HEADING_CHARGE = (("", "hd_cmp", "correction_deg"), ("drift_", "hdd_out", "drift_correction_deg"))
+HEADING_CHARGE = (("", "hd_cmp", "correction_deg"), ("fast_", "hd_cmp_fast", "fast_correction_deg"),
+                  ("drift_", "hdd_out", "drift_correction_deg"))  # fmt: skip
+#: the wall memory's populations whose spikes are position charge (cell 0: -, 1: +), by
+#: axis; each spike is ``anchoring.correction_m`` metres
+POSITION_CHARGE = (("x", "perr_x"), ("y", "perr_y"))
 
 
 @dataclass(frozen=True)
@@ -290,14 +294,26 @@ class RunData(LearnedNetwork):
     def heading_charge(self) -> list[tuple[str, np.ndarray, np.ndarray, float]] | None:
         """The anchoring's spikes that are rotation charge (0 CW, 1 CCW), read once for
         the report and its figure: ``(key, ticks, cells, degrees per spike)`` for the
-        compass's comparator (``hd_cmp``, key ``""``) and the slow term (``hdd_out``, key
-        ``"drift_"``; no spikes when the connectome has none); None without anchoring."""
+        compass's comparator (``hd_cmp``, key ``""``), its graded second comparator
+        (``hd_cmp_fast``, key ``"fast_"``) and the slow term (``hdd_out``, key ``"drift_"``;
+        no spikes when the connectome has none); None without anchoring."""
         if "hd_cmp" not in self.layers:
             return None
         a = self.connectome_config.anchoring
         none = (np.zeros(0, np.int64), np.zeros(0, np.int64))
-        return [(key, *(self.spikes(pop) if pop in self.layers else none), getattr(a, g))
+        # with ``heading: false`` (the ablation) the comparator's spikes reach no counter
+        return [(key, *(self.spikes(pop) if pop in self.layers else none),
+                 getattr(a, g) if a.heading else 0.0)
                 for key, pop, g in HEADING_CHARGE]  # fmt: skip
+
+    @cached_property
+    def position_charge(self) -> list[tuple[str, np.ndarray, np.ndarray, float]] | None:
+        """The wall memory's comparator spikes, position charge along x and y (cell 0 -,
+        1 +): ``(axis, ticks, cells, metres per spike)``; None without the wall memory."""
+        if not all(pop in self.layers for _axis, pop in POSITION_CHARGE):
+            return None
+        m = self.connectome_config.anchoring.correction_m
+        return [(axis, *self.spikes(pop), m) for axis, pop in POSITION_CHARGE]
 
     def collisions(self) -> np.ndarray:
         """Ticks of the contact onsets (robot touching a wall)."""
