@@ -13,10 +13,17 @@ from gridbot.errors import ConfigTypeError, ValidationError
 ON = {"anchoring": {"enabled": True}}
 
 
-def test_off_by_default_and_off_is_the_network_of_before():
+def test_auto_by_default_and_off_is_the_network_of_before():
+    """``auto`` (the default) is resolved by a run from its odometry; a Connectome built
+    alone from it, or from ``enabled: false``, is the paper's network exactly."""
     from tests.connectome.test_wide_fov import DEFAULT_NETWORK_SHA256, network_digest
 
-    assert not ConnectomeConfig().anchoring.enabled
+    a = ConnectomeConfig().anchoring
+    assert a.enabled == "auto" and not a.on
+    assert a.resolved(True).on and not a.resolved(False).on
+    assert network_digest(Connectome()) == DEFAULT_NETWORK_SHA256
+    with pytest.raises(ConfigTypeError, match="true, false or 'auto'"):
+        Connectome({"anchoring": {"enabled": "yes"}})
     off = Connectome({"anchoring": {"enabled": False, "window": 9}})
     assert network_digest(off) == DEFAULT_NETWORK_SHA256
     on = Connectome(ON)

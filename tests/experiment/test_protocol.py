@@ -103,3 +103,37 @@ def test_a_real_robots_odometry_comes_with_a_real_camera(tiny_protocol):
     with pytest.raises(ValidationError, match="Protocol.depth_noise.*auto"):
         Protocol(depth_noise="realsense")
     assert Protocol.from_dict(Protocol().to_dict()).depth_noise == "auto"
+
+
+def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path):
+    """``anchoring.enabled: auto`` (the default): a run with ``wheel`` or ``wheel-poor``
+    odometry builds the anchoring and records ``enabled: true`` in its config.yaml (a
+    resume rebuilds the same network); ``ideal`` runs the paper's network and records no
+    connectome; an explicit ``false`` wins under ``wheel``."""
+    import dataclasses
+
+    import yaml
+
+    from gridbot.connectome import ConnectomeConfig
+    from gridbot.experiment.loop.run import Run
+    from gridbot.experiment.protocol import OdometryNoise, anchoring_for
+    from gridbot.experiment.runfolder.rundata import RunData
+    from gridbot.world import Maze
+
+    wheel = dataclasses.replace(tiny_protocol, odometry=OdometryNoise("wheel"))
+    assert anchoring_for(None, tiny_protocol) is None
+    assert anchoring_for(None, wheel).anchoring.enabled is True
+    assert anchoring_for(None, dataclasses.replace(wheel, odometry=OdometryNoise("wheel-poor"))
+                         ).anchoring.on  # fmt: skip
+    off = ConnectomeConfig.from_dict({"anchoring": {"enabled": False}})
+    assert anchoring_for(off, wheel) is off
+    short = (dataclasses.replace(tiny_protocol.stages[0], seconds=2.0),)
+    for name, p in (("ideal", tiny_protocol), ("wheel", wheel)):
+        p = dataclasses.replace(p, stages=short)
+        Run(tmp_path / name, Maze.default(), p, 2, progress=False).execute()
+    saved = yaml.safe_load((tmp_path / "wheel" / "config.yaml").read_text())
+    assert saved["connectome"]["anchoring"]["enabled"] is True
+    assert "hd_cmp" in RunData(tmp_path / "wheel").layers
+    assert "connectome" not in yaml.safe_load((tmp_path / "ideal" / "config.yaml").read_text())
+    ideal = RunData(tmp_path / "ideal")
+    assert "hd_cmp" not in ideal.layers and not ideal.connectome_config.anchoring.on

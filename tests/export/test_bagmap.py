@@ -227,8 +227,9 @@ def test_not_a_bag(tmp_path, capsys):
 
 def test_a_drifting_bag_comes_out_corrected_with_the_anchoring(tmp_path, capsys):
     """A run whose gyro reads 0.1 deg/s off, exported with its scans: replayed, the
-    paper's network drifts as the bag's odometry does; with ``anchoring`` its decoded
-    heading and position stay on the run's true path."""
+    paper's network (``anchoring: {enabled: false}``) drifts as the bag's odometry does;
+    with the anchoring, which ``gridbot map`` has by default (``auto``: a bag is a real
+    robot's), its decoded heading and position stay on the run's true path."""
     from gridbot.experiment.loop.run import Run
     from gridbot.experiment.protocol import Protocol
     from gridbot.export import export
@@ -242,11 +243,11 @@ def test_a_drifting_bag_comes_out_corrected_with_the_anchoring(tmp_path, capsys)
     Run(run, Maze.default(), protocol, seed=3, progress=False).execute()
     mcap = tmp_path / "run.mcap"
     export(run, {"mcap": mcap})
-    cfg = tmp_path / "anchoring.yaml"
-    cfg.write_text("connectome:\n  anchoring: {enabled: true}\n")
+    cfg = tmp_path / "paper.yaml"
+    cfg.write_text("connectome:\n  anchoring: {enabled: false}\n")
     true = RunData(run).table
     err = {}
-    for name, extra in (("off", []), ("on", ["--config", str(cfg)])):
+    for name, extra in (("off", ["--config", str(cfg)]), ("on", [])):
         out = tmp_path / name
         assert main(["map", str(mcap), "--out", str(out), "--no-figures", *extra]) == 0
         ticks, dec = RunData(out).decoded()

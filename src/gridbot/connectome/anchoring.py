@@ -1,5 +1,6 @@
 """Anchoring, heading: a wall compass that corrects the head-direction ring from what
-the camera sees (opt-in: ``anchoring.enabled``; off, the connectome is today's exactly).
+the camera sees (``anchoring.enabled``: ``auto``, the default, is on with a real robot's
+odometry; off, the connectome is the paper's exactly).
 The position part, the wall memory, is :mod:`gridbot.connectome.wall_memory`.
 
 The paper's network has no correction: its HDC ring integrates odometry alone, so a
@@ -71,7 +72,7 @@ EXCLUDE = 1000.0
 def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
     """The wall compass (module docstring); nothing when ``anchoring.enabled`` is off."""
     a, dt = cfg.anchoring, cfg.dt
-    if not a.enabled:
+    if not a.on:
         return []
     n = cfg.head_direction.n_cells
     net.add(threshold_unit("wnb", n, dt, threshold=a.min_votes - 0.5, input_port=True))
@@ -152,7 +153,7 @@ def anchor_params(cfg: ConnectomeConfig, port: int, ray_angles_deg, port_walls: 
     radians): ``[0]`` when anchoring is off. ``port`` / ``port_walls``: the first ``wnb``
     / ``ewd`` cell's index in the engine's external-current buffer (-1: no ``ewd``)."""
     a = cfg.anchoring
-    if not a.enabled:
+    if not a.on:
         return np.zeros(1)
     ang = np.radians(np.asarray(ray_angles_deg, dtype=np.float64))
     n_eb, n_db, bin_m = wall_bins(cfg)

@@ -1,19 +1,30 @@
 """The anchoring section of the connectome configuration (``anchoring:``): the wall
-compass and the wall memory (``gridbot.connectome.anchoring``), off by default."""
+compass and the wall memory (``gridbot.connectome.anchoring``): ``enabled: auto``
+(the default) is on with a real robot's odometry and off in the paper's condition;
+``enabled: false`` gives the paper's network exactly."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from gridbot.connectome.sections import NONNEG, POS, PROB, _Section
 from gridbot.errors import ConfigTypeError
 
+#: ``enabled``'s default: resolved by the run from its odometry
+AUTO = "auto"
+
 
 @dataclass(frozen=True)
 class AnchoringConfig(_Section):
     """The wall compass and the wall memory (``gridbot.connectome.anchoring``,
-    ``gridbot.connectome.wall_memory``, ``gridbot.connectome.heading_drift``; ``enabled``
-    is off by default).
+    ``gridbot.connectome.wall_memory``, ``gridbot.connectome.heading_drift``).
+
+    enabled: ``true``, ``false`` (the paper's network exactly) or ``auto`` (the default):
+    a run resolves ``auto`` from its odometry, on with a real robot's (``wheel``,
+    ``wheel-poor``; ``gridbot map``: a recorded bag's) and off with ``ideal`` (the paper's
+    condition, where nothing drifts), and records what it resolved; a ``Connectome``
+    built alone from ``auto`` is the paper's network.
 
     heading, position: which of the two correct (the ablations; with ``heading`` off the
     compass still compares, but its spikes reach no counter). The transduction: span, flat,
@@ -41,7 +52,7 @@ class AnchoringConfig(_Section):
     (charge per comparator spike, metres).
     """
 
-    enabled: bool = False
+    enabled: bool | str = AUTO
     heading: bool = True
     position: bool = True
     min_votes: int = 2
@@ -101,8 +112,24 @@ class AnchoringConfig(_Section):
         ("correction_m", POS),
     )
 
+    @property
+    def on(self) -> bool:
+        """Whether the network has the anchoring (``auto`` unresolved: no)."""
+        return self.enabled is True
+
+    def resolved(self, real_odometry: bool) -> AnchoringConfig:
+        """``enabled: auto`` made ``real_odometry`` (true or false: unchanged)."""
+        if self.enabled != AUTO:
+            return self
+        return dataclasses.replace(self, enabled=bool(real_odometry))
+
     def _extra(self) -> None:
-        for name in ("enabled", "heading", "position"):
+        if self.enabled is not True and self.enabled is not False and self.enabled != AUTO:
+            raise ConfigTypeError(
+                f"AnchoringConfig.enabled: must be true, false or 'auto' (got "
+                f"{self.enabled!r}); 'auto' is on with wheel odometry, off with ideal"
+            )
+        for name in ("heading", "position"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigTypeError(
                     f"AnchoringConfig.{name}: must be true or false (got {getattr(self, name)!r})"

@@ -73,7 +73,7 @@ class Connectome:
         layers.append(Layer("goal", tuple(add_goal(net, cfg)), "GDC, GoalC"))
         layers.append(Layer("motor", tuple(add_motor(net, cfg)), "SDC, HD8/HD36, LMC, AMC"))
         anchoring = tuple(add_anchoring(net, cfg))
-        if anchoring:  # a departure from the paper, off by default
+        if anchoring:  # a departure from the paper: on with a real robot's odometry
             layers.append(Layer("anchoring", anchoring, "wall compass (not in the paper)"))
         self.network = net
         self.layers: dict[str, Layer] = {lay.name: lay for lay in layers}

@@ -1,6 +1,6 @@
 """Anchoring, the slow term: the network learns its odometry's heading drift per metre
-driven from the compass's own corrections, and cancels it (opt-in within anchoring:
-``anchoring.drift_levels`` > 0).
+driven from the compass's own corrections, and cancels it (part of the anchoring;
+``anchoring.drift_levels: 0`` leaves it out).
 
 A robot without an IMU (``--odometry wheel-poor``) takes its heading from the difference
 of its wheel speeds over the nominal track: a 0.5 % mismatch of the two wheel radii turns

@@ -94,7 +94,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="the robot's odometry: ideal (the simulator's true velocity, the paper's "
         "condition; default), wheel (encoders + gyro), wheel-poor (encoders alone); a "
-        "custom gaussian or systematic model from --config",
+        "custom gaussian or systematic model from --config. wheel and wheel-poor come with "
+        "a real camera's noise (protocol.depth_noise: auto) and the anchoring "
+        "(connectome.anchoring.enabled: auto)",
     )
     parser.add_argument(
         "--dead-fov",

@@ -7,6 +7,7 @@ All values live here, are visible in one place, and load from YAML with validati
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
@@ -306,6 +307,22 @@ def depth_noise_name(protocol: Protocol) -> str:
     if protocol.depth_noise != AUTO:
         return protocol.depth_noise
     return "d435" if protocol.odometry.kind in REAL_ROBOT_ODOMETRY else "none"
+
+
+def anchoring_for(connectome_config: Any, protocol: Protocol | None, real: bool | None = None):
+    """``connectome_config`` (None: the default) with ``anchoring.enabled: auto`` resolved
+    for ``protocol``: on under ``wheel`` and ``wheel-poor`` odometry (``real`` overrides:
+    a recorded bag's odometry is a real robot's), off otherwise. A config that resolves
+    to the paper's network stays as given (None stays None)."""
+    from gridbot.connectome.config import ConnectomeConfig
+
+    cfg = connectome_config if connectome_config is not None else ConnectomeConfig()
+    if real is None:
+        real = protocol.odometry.kind in REAL_ROBOT_ODOMETRY
+    anchoring = cfg.anchoring.resolved(real)
+    if anchoring is cfg.anchoring or (connectome_config is None and not anchoring.on):
+        return connectome_config
+    return dataclasses.replace(cfg, anchoring=anchoring)
 
 
 def depth_noise_for(protocol: Protocol):

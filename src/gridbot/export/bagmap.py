@@ -202,6 +202,7 @@ def prepare(
     :func:`~gridbot.experiment.loop.replay.run_open_loop` but ``out``. ``config``:
     ``(ConnectomeConfig, its dict)`` from ``--config``, or None."""
     from gridbot.experiment.loop.replay import resample
+    from gridbot.experiment.protocol import anchoring_for
     from gridbot.export.bag import read_bag
     from gridbot.export.frames import compose, inverse
     from gridbot.world import Maze, Pose
@@ -211,6 +212,7 @@ def prepare(
     bag = read_bag(bag_path, scan_topic, odom_topic, map_topic)
     sc, od = bag.scans, bag.odometry
     cfg, fov_from = connectome_for(sc.angles_deg, config, crop_scan)
+    cfg = anchoring_for(cfg, None, real=True)  # auto: a recorded bag is a real robot's
     angles = (sc.angles_deg + 180.0) % 360.0 - 180.0 if cfg.sensory.full_circle else sc.angles_deg
     moving = float(np.abs(np.diff(od.pose[:, :2], axis=0)).max()) > 1e-3
     use_twist = not (np.abs(od.twist).max() < TWIST_EPS and moving)

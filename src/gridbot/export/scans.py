@@ -55,7 +55,7 @@ def scan_frames(data: Any, workdir: Path | None = None, *, replay: bool = False)
     if key in _REPLAYED:
         return _REPLAYED[key]
     protocol = dataclasses.replace(data.protocol, record_scan=True)
-    cc = data.connectome_config if data.config.get("connectome") is not None else None
+    cc = data.connectome_config  # a folder without one ran the paper's network
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(dir=workdir, prefix=".gridbot-scan-replay-") as tmp:
         out = Path(tmp) / "run"

@@ -45,7 +45,10 @@ class Run:
         stop_after_ticks: int | None = None,
     ) -> None:
         from gridbot.connectome.config import ConnectomeConfig
+        from gridbot.experiment.protocol import anchoring_for
 
+        # anchoring.enabled: auto, resolved from the odometry (and recorded so)
+        connectome_config = anchoring_for(connectome_config, protocol)
         self.out = Path(out_dir)
         self.maze = maze
         self.protocol = protocol
@@ -162,7 +165,7 @@ class Run:
         state = checkpoint.read(out)
         data = RunData(out)
         data.check_recording()  # a damaged recording.h5 cannot be continued: say so first
-        cc = data.connectome_config if data.config.get("connectome") is not None else None
+        cc = data.connectome_config  # a folder without one ran the paper's network
         run = cls(out, data.maze, data.protocol, data.seed, cc, progress=progress)
         run.tick = run.checkpoint_tick = state["tick"]
         run.agent.set_state(state["agent"])

@@ -103,9 +103,12 @@ class RunData(LearnedNetwork):
     def connectome_config(self):
         from gridbot.connectome.config import ConnectomeConfig
 
-        return ConnectomeConfig.from_dict(
-            self.config.get("connectome"), where=f"{self.out / 'config.yaml'}: connectome"
-        )
+        # a run records the connectome whenever it is not the default paper's network
+        # (anchoring.enabled: auto resolved); a folder without one ran the paper's network
+        section = self.config.get("connectome")
+        if section is None:
+            section = {"anchoring": {"enabled": False}}
+        return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property
     def maze(self):
