@@ -72,6 +72,7 @@ class Strategy:
     n_directions: int = N_DIRECTIONS
     hd_cells: int = 360
     spike_m: float = 0.003
+    block_deg: float = 30.0
 
     def __post_init__(self) -> None:
         n = self.n_directions
@@ -259,9 +260,18 @@ class Blind(Explore):
         return 0 < self.stall_ticks <= s["stall"]
 
     def _clear_direction(
-        self, clear: np.ndarray, exclude: int | None = None, near: int | None = None
-    ) -> int:
-        return _pick(self.rng, clear, self.avoid_deg, exclude, near, self.away_steps)
+        self, clear: np.ndarray, exclude: int | None = None, near: int | None = None,
+        bc: np.ndarray | None = None,
+    ) -> int:  # fmt: skip
+        n = clear.size
+        if bc is None or not bc.any():
+            open_ = np.ones(n, bool)
+        else:  # the SDC layer's block: a firing BC within block_deg of the direction
+            bc_deg = np.flatnonzero(bc) * 360.0 / bc.size
+            d_deg = np.arange(n) * 360.0 / n
+            diff = np.abs((bc_deg[None, :] - d_deg[:, None] + 180.0) % 360.0 - 180.0)
+            open_ = ~(diff <= self.block_deg).any(axis=1)
+        return _pick(self.rng, clear, self.avoid_deg, exclude, near, self.away_steps, open_)
 
     def decide(self, act: Activity) -> Decision:
         s, n = self.state, self.n_directions
@@ -293,7 +303,7 @@ class Blind(Explore):
                 elif (s["left"] <= 0 or near_wall
                         or self._silent_for(act, s["d"]) >= self.blocked_ticks):  # fmt: skip
                     s.update(
-                        d=self._clear_direction(clear, exclude=s["d"], near=s["d"]),
+                        d=self._clear_direction(clear, exclude=s["d"], near=s["d"], bc=act.bc),
                         left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                     )
         if s["mode"] == "back":
@@ -305,7 +315,7 @@ class Blind(Explore):
                 s.update(
                     mode="go",
                     out=0,
-                    d=self._clear_direction(self._clearance(act), exclude=s["led_out"]),
+                    d=self._clear_direction(self._clearance(act), exclude=s["led_out"], bc=act.bc),
                     left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                 )
             else:
@@ -319,7 +329,8 @@ class Blind(Explore):
 
 
 def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
-          near: int | None = None, away: int = 0) -> int:  # fmt: skip
+          near: int | None = None, away: int = 0,
+          open_: np.ndarray | None = None) -> int:  # fmt: skip
     """A random direction at least ``avoid`` degrees from every recalled border (not
     ``exclude``; with ``near``, one of those the fewest steps from ``near``, or with
     ``away`` > 0 the clearest of those at most ``away`` steps from it); if there is none,
@@ -336,6 +347,8 @@ def _pick(rng: np.random.Generator, clear: np.ndarray, avoid: float, exclude,
             ok = [k for k, st in zip(ok, steps, strict=True) if st == min(steps)]
     if ok:
         return int(rng.choice(ok))
+    if open_ is not None and open_.any():  # the clearest the SDC layer does not block
+        return int(np.flatnonzero(open_)[np.argmax(clear[open_])])
     return int(np.argmax(clear))
 
 
@@ -359,7 +372,7 @@ def make_strategy(
     if cls is WallFollow:
         kw["vision"] = vision
     if params:
-        fixed = ("seed", "state", "vision", "n_directions", "hd_cells", "spike_m")
+        fixed = ("seed", "state", "vision", "n_directions", "hd_cells", "spike_m", "block_deg")
         allowed = [f.name for f in fields(cls) if f.name not in fixed]
         check_keys(f"{where or name}.params", params, allowed)
         kw.update(params)

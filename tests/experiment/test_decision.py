@@ -126,6 +126,33 @@ def test_blind_keeps_away_from_recalled_borders():
     assert _dir(b.decide(act)) in (0, 7)
 
 
+def test_blind_never_drives_a_direction_the_sdc_layer_blocks_while_one_is_open():
+    """Recalled borders round three sides (the BCs of a blind robot between the hexagonal
+    arena's pillars, `hex_pillars` seed 1): no direction is ``avoid_deg`` clear, and the
+    clearest of all, east, is one the SDC layer blocks (BC 3, at 30°, is within its 30°),
+    so its SDC never fires; the rule takes the clearest open one (north) instead. Before,
+    it drove east and the robot stood still for 7170 s of its 7200 blind seconds."""
+    from gridbot.experiment.decision.base import _clearance
+
+    bc = np.zeros(36, bool)
+    bc[[3, 4, 5, 15, 21, 22, 23, 24, 25, 26, 27, 28]] = True
+    clear = np.zeros(8)
+    _clearance(bc, 8, clear)
+    bc_deg = np.flatnonzero(bc) * 10.0
+    blocked = [
+        bool((np.abs((bc_deg - k * 45.0 + 180) % 360 - 180) <= 30.0).any()) for k in range(8)
+    ]
+    assert clear.max() < 45.0 and blocked[int(np.argmax(clear))]  # the old pick was blocked
+    for seed in range(5):
+        b = Blind(seed=seed)
+        b.decide(_act(0, pc=True, sdc_dir=0, heading=0.0))  # going east
+        act = Activity(tick=1, sdc=np.zeros(8, bool), bc=bc, pc0_active=True,
+                       pc1_active=False, pc_recruited=False, border_near=False, lmc=False,
+                       heading=lambda: 0.0)  # fmt: skip
+        d = _dir(b.decide(act))
+        assert not blocked[d] and d == 2  # north: the clearest open direction
+
+
 def test_blind_turns_away_when_stalled():
     """Forward drive without forward speed spikes (an obstacle the map lacks) for
     ``stall_ticks`` ticks: the robot backs off the way it came."""

@@ -38,8 +38,8 @@ S_SIZE = 25
 (P_BLOCKED, P_N, P_RECRUIT, P_PROBE_AFTER, P_OUTER, P_VISION, P_ADAPT_AFTER, P_ADAPT_MIN,
  P_MEAN_RUN, P_RECRUIT_EVERY, P_OUTSIDE, P_AVOID, P_RETRACE, P_AWAY,
  P_STALL, P_HD_CELLS, P_LAP_DEG, P_LEAVE, P_LAP_GIVE_UP, P_SPIKE_M,
- P_LAP_MIN_M) = range(21)  # fmt: skip
-P_SIZE = 21
+ P_LAP_MIN_M, P_BLOCK_DEG) = range(22)  # fmt: skip
+P_SIZE = 22
 # activity (int64): flags, then the turn (CCW - CW rotation spikes) and the first firing PC
 A_PC0, A_PC1, A_RECRUITED, A_NEAR, A_LMC, A_LEFT, A_RIGHT, A_MOVED, A_TURN, A_FIRST_PC = range(10)
 A_SIZE = 10
@@ -77,6 +77,9 @@ class Strategy:
     hd_cells: int = 360
     #: metres per forward speed-cell spike (the connectome's ``odometry.distance_per_spike``)
     spike_m: float = 0.003
+    #: the SDC layer's block (the connectome's ``step.block_deg``): a firing BC blocks the
+    #: step directions within this angle of its direction
+    block_deg: float = 30.0
 
     #: the compiled rule (``rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
     #: scratch) -> recruitment drive``, writing the SDC drive into ``drive``)
@@ -103,7 +106,7 @@ class Strategy:
         """The strategy's fields as the float64 parameter array of its rule."""
         p = np.zeros(P_SIZE)
         p[P_BLOCKED], p[P_N], p[P_RECRUIT] = self.blocked_ticks, self.n_directions, self.recruit
-        p[P_HD_CELLS], p[P_SPIKE_M] = self.hd_cells, self.spike_m
+        p[P_HD_CELLS], p[P_SPIKE_M], p[P_BLOCK_DEG] = self.hd_cells, self.spike_m, self.block_deg
         return p
 
     def decide(self, act: Activity) -> Decision:

@@ -17,6 +17,7 @@ from gridbot.experiment.decision.base import (
     KIND_BLIND,
     P_AVOID,
     P_AWAY,
+    P_BLOCK_DEG,
     P_BLOCKED,
     P_MEAN_RUN,
     P_OUTSIDE,
@@ -82,7 +83,8 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
                 st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
             elif (st[S_LEFT] <= 0 or near_wall
                   or _silent_for(st, sdc, st[S_D]) >= blocked):  # fmt: skip
-                st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_D], st[S_D], p[P_AWAY], scratch)
+                st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_D], st[S_D], p[P_AWAY], scratch,
+                                bc, p[P_BLOCK_DEG])  # fmt: skip
                 st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
     if st[S_MODE] == BACK:
         st[S_BACK_LEFT] -= act[A_LMC]
@@ -92,7 +94,8 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
         elif pc_active or st[S_BACK_LEFT] <= 0 or is_blocked:
             _clearance(bc, n, clear)
             st[S_MODE], st[S_OUT] = GO, 0
-            st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch)
+            st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch, bc,
+                            p[P_BLOCK_DEG])  # fmt: skip
             st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
         else:
             drive[st[S_BACK] % n] = DRIVE
@@ -107,11 +110,12 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
 
 
 @njit(cache=True, nogil=True)
-def _pick(rng, clear, avoid, exclude, near, away, scratch):  # pragma: no cover
+def _pick(rng, clear, avoid, exclude, near, away, scratch, bc, block_deg):  # pragma: no cover
     """A random direction at least ``avoid`` degrees from every recalled border (not
     ``exclude``; with ``near``, one of those the fewest steps from ``near``, or with
     ``away`` > 0 the clearest of those at most ``away`` steps from it); if there is none,
-    the clearest one (``exclude`` / ``near`` of -1: none)."""
+    the clearest one the SDC layer does not block (no firing BC within ``block_deg``),
+    else the clearest one (``exclude`` / ``near`` of -1: none)."""
     n = clear.size
     ok = scratch[0]
     n_ok = 0
@@ -148,7 +152,25 @@ def _pick(rng, clear, avoid, exclude, near, away, scratch):  # pragma: no cover
         n_ok = m
     if n_ok:
         return ok[rng.integers(0, n_ok)]
-    return int(np.argmax(clear))
+    # none clear by ``avoid``: the clearest open one. The clearest of all may be one the
+    # SDC layer blocks, whose SDC then never fires: driven, it held the robot still for
+    # hours between obstacles while another direction was open (docs/results.md)
+    best, pick = -1.0, -1
+    nb = bc.size
+    for k in range(n):
+        if clear[k] > best and not _blocked(bc, nb, k * 360.0 / n, block_deg):
+            best, pick = clear[k], k
+    return pick if pick >= 0 else int(np.argmax(clear))
+
+
+@njit(cache=True, nogil=True)
+def _blocked(bc, nb, deg, block_deg):  # pragma: no cover
+    """Whether a firing BC lies within ``block_deg`` of ``deg`` (the SDC layer's block:
+    ``connectome.motor``, BC i at ``i x 360 / nb`` degrees)."""
+    for i in range(nb):
+        if bc[i] and abs((i * 360.0 / nb - deg + 180.0) % 360.0 - 180.0) <= block_deg:
+            return True
+    return False
 
 
 @dataclass

@@ -36,6 +36,7 @@ def make_strategy(
     n_directions: int = N_DIRECTIONS,
     hd_cells: int = 360,
     spike_m: float = 0.003,
+    block_deg: float = 30.0,
 ) -> Strategy:
     """The strategy ``name``; without vision it never asks for recruitment (the map is
     what was learned with vision). ``params`` set its fields (checked: unknown names are
@@ -47,8 +48,15 @@ def make_strategy(
     if cls is WallFollow:
         kw["vision"] = vision
     if params:
-        fixed = ("seed", "vision", "n_directions", "hd_cells", "spike_m")
+        fixed = ("seed", "vision", "n_directions", "hd_cells", "spike_m", "block_deg")
         allowed = [f.name for f in fields(cls) if f.name not in fixed]
         check_keys(f"{where or name}.params", params, allowed)
         kw.update(params)
-    return cls(seed=seed, n_directions=n_directions, hd_cells=hd_cells, spike_m=spike_m, **kw)
+    return cls(
+        seed=seed,
+        n_directions=n_directions,
+        hd_cells=hd_cells,
+        spike_m=spike_m,
+        block_deg=block_deg,
+        **kw,
+    )

@@ -74,6 +74,7 @@ class Run:
                 n_directions=cfg.step.n_directions,
                 hd_cells=cfg.head_direction.n_cells,
                 spike_m=cfg.odometry.distance_per_spike,
+                block_deg=cfg.step.block_deg,
             )  # fmt: skip
             for s in protocol.stages
         ]

@@ -188,6 +188,7 @@ def validate(doc: dict, where: str) -> dict:
                 s.params,
                 where=f"protocol.stages[{s.name!r}]",
                 n_directions=config.step.n_directions,
+                block_deg=config.step.block_deg,
             )
     except GridbotError as exc:
         raise type(exc)(f"{where}: {exc}") from None
