@@ -215,6 +215,22 @@ def _quote(values: np.ndarray, unit: str) -> str:
     return f"max {values.max():.3g}{unit}, final {values[-1]:.3g}{unit}"
 
 
+def _net_corrections(ax, lines, unit: str) -> None:
+    """The anchoring's cumulative corrections on ``ax``'s right axis: ``lines`` of
+    ``(t_s, net, colour, what, suffix)`` (an empty one is left out)."""
+    r = ax.twinx()
+    for ts, net, colour, what, suffix in lines:
+        ts, net = np.asarray(ts, float) / 60, np.asarray(net, float)
+        if not ts.size:
+            continue
+        step = max(1, ts.size // 4000)  # a line, not a million points
+        label = f"net {what} correction by the anchoring ({net[-1]:+.1f}{suffix})"
+        r.plot(ts[::step], net[::step], lw=0.8, color=colour, label=label)
+    r.set_ylabel(f"net correction ({unit})", color="C2", fontsize=8)
+    r.tick_params(axis="y", colors="C2", labelsize=7)
+    r.legend(loc="upper right", fontsize=7)
+
+
 def plot_errors(
     t, heading_err, pos_err, clearance=None, axes=None, collisions_s=None, *,
     stages: Sequence[StageTimes] = (), odometry: str | None = None,
@@ -247,31 +263,11 @@ def plot_errors(
     h.set_ylabel("heading error (°)")
     h.legend(loc="upper left", fontsize=7)
     if corrections is not None and len(corrections[0]):
-        ct, net = np.asarray(corrections[0], float) / 60, np.asarray(corrections[1], float)
-        step = max(1, ct.size // 4000)  # a line, not a million points
-        r = h.twinx()
-        r.plot(
-            ct[::step],
-            net[::step],
-            lw=0.8,
-            color="C2",
-            label=f"net heading correction by the anchoring ({net[-1]:+.1f}° at the end)",
-        )
-        r.set_ylabel("net correction (°)", color="C2", fontsize=8)
-        r.tick_params(axis="y", colors="C2", labelsize=7)
-        r.legend(loc="upper right", fontsize=7)  # fmt: skip
+        _net_corrections(h, [(*corrections, "C2", "heading", "° at the end")], "°")
     if position_corrections is not None and any(len(ts) for ts, _n in position_corrections):
-        r = p.twinx()
-        for (ts, net), axis, colour in zip(position_corrections, "xy", ("C2", "C4"), strict=True):
-            ts, net = np.asarray(ts, float) / 60, 100 * np.asarray(net, float)
-            if not ts.size:
-                continue
-            step = max(1, ts.size // 4000)
-            r.plot(ts[::step], net[::step], lw=0.8, color=colour,
-                   label=f"net {axis} correction by the anchoring ({net[-1]:+.1f} cm)")  # fmt: skip
-        r.set_ylabel("net correction (cm)", color="C2", fontsize=8)
-        r.tick_params(axis="y", colors="C2", labelsize=7)
-        r.legend(loc="upper right", fontsize=7)
+        xy = zip(position_corrections, "xy", ("C2", "C4"), strict=True)
+        cm = [(ts, 100 * np.asarray(net, float), c, axis, " cm") for (ts, net), axis, c in xy]
+        _net_corrections(p, cm, "cm")
     p.plot(t, pos_err, lw=0.6, color="C0", label=_quote(pos_err, " m"))
     top = max(position_floor_m, 1.1 * pos_err.max(initial=0.0))
     if clearance is not None:
