@@ -10,7 +10,8 @@ def test_defaults_are_the_documented_sizes():
     assert cfg.grid.spacings == (0.25, 0.7, 1.0, 7.0) and cfg.grid.n_side == 10
     assert cfg.place.layer_weights == (0.0, 0.2, 0.2, 0.6)
     assert cfg.pc_layer_weights == pytest.approx((0.0, 0.2, 0.2, 0.6))
-    assert cfg.place.n_cells == 500 and cfg.border.n_directions == 36
+    assert cfg.place.n_cells == "auto" and cfg.place.pool == 500  # the paper's, without a world
+    assert cfg.border.n_directions == 36
 
 
 def test_unknown_key_suggests_close_name():

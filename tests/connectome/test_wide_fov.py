@@ -11,10 +11,15 @@ import pytest
 from gridbot.connectome import Connectome, ConnectomeConfig
 from gridbot.errors import ValidationError
 
-#: sha256 of the default connectome's built arrays, computed on the commit before the
-#: sensory layer took fields of view of 180° and more (ae40af0): the default network must
-#: stay byte for byte what it was
-DEFAULT_NETWORK_SHA256 = "23ad9983dd7b0220e5a8930d41874f23d9c6668ffa8a5c75016c20b375e1fbff"
+#: sha256 of the default connectome's built arrays: the default network must stay byte for
+#: byte what it was. First computed on the commit before the sensory layer took fields of
+#: view of 180° and more (ae40af0: 23ad9983...). Changed once, on purpose, when the pool's
+#: cost was made to follow the cells recruited: the token's self-hold became a single-tree
+#: product with the tonic cell (no n x n matrix), the token no input port, and the engine's
+#: tables gained each projection's reach and each population's awake bound. The default
+#: run's recording stayed the same, every population's spikes and every other dataset
+#: (quick and full protocol, seed 1: docs/performance.md).
+DEFAULT_NETWORK_SHA256 = "f67eae0a3d79395dcfd79ec39d3e9d54d25f5b52d6df0393bf25beb56008ac37"
 
 
 def network_digest(conn: Connectome) -> str:

@@ -137,3 +137,43 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     assert "connectome" not in yaml.safe_load((tmp_path / "ideal" / "config.yaml").read_text())
     ideal = RunData(tmp_path / "ideal")
     assert "hd_cmp" not in ideal.layers and not ideal.connectome_config.anchoring.on
+
+
+def test_the_pool_is_sized_from_the_world(tiny_protocol, tmp_path, capsys):
+    """``place.n_cells: auto`` (the default): the paper's 500 in the default maze (the
+    config stays ``auto``: the paper's network), more in a world with more outline and
+    area, recorded in config.yaml; a fixed number wins; a run whose pool runs out says so
+    while it runs and counts it in the report."""
+    import dataclasses
+    import json
+
+    import numpy as np
+    import yaml
+
+    from gridbot.connectome import ConnectomeConfig
+    from gridbot.experiment.loop.run import Run
+    from gridbot.experiment.protocol import place_cells_for, pool_for
+    from gridbot.world import Maze
+
+    assert pool_for(Maze.default())[0] == 500 and place_cells_for(None, Maze.default()) is None
+    # a 6.6 m square room: outline ~26 m, area ~42 m2 -> more than 500
+    grid = np.ones((140, 140), bool)
+    grid[4:136, 4:136] = False
+    wide = Maze.from_grid(grid, 0.05, (0.0, 0.0))
+    n, area, outline = pool_for(wide)
+    assert n > 500 and n % 100 == 0 and 38 < area < 44 and 23 < outline < 27
+    assert place_cells_for(None, wide).place.n_cells == n
+    fixed = ConnectomeConfig.from_dict({"place": {"n_cells": 300}})
+    assert place_cells_for(fixed, wide) is fixed
+    # a pool of 2 fills in seconds: the warning, and the count in the report
+    small = ConnectomeConfig.from_dict({"place": {"n_cells": 2}})
+    short = dataclasses.replace(tiny_protocol, progress_every_s=1.0,
+                                stages=(dataclasses.replace(tiny_protocol.stages[0],
+                                                            seconds=8.0),))  # fmt: skip
+    Run(tmp_path / "full", Maze.default(), short, 2, small, progress=False).execute()
+    err = capsys.readouterr().err
+    assert "all 2 place cells are recruited" in err and "connectome.place.n_cells" in err
+    rep = json.loads((tmp_path / "full" / "report.json").read_text())
+    assert rep["pc_out_of_cells_events"] > 0 and rep["pc0"] + rep["pc1"] == 2
+    saved = yaml.safe_load((tmp_path / "full" / "config.yaml").read_text())
+    assert saved["connectome"]["place"]["n_cells"] == 2

@@ -66,6 +66,10 @@ def test_the_bag_replay_learns_the_closed_loop_map(scan_run, scan_mcap, tmp_path
     a, b = closed.report, bag.report
     assert b["scored_against_map"] and b["source"]["fov_deg"] == 58.0
     assert b["source"]["odometry_from"] == "twist" and b["bridged"]["n_gaps"] == 0
+    # place.n_cells: auto, from the bag's map (its free space, walls drawn one cell thin:
+    # 23.9 m2 and a 43.7 m outline, against the maze's 16.9 m2 and 32.5 m)
+    assert b["source"]["place_cells"] == 700
+    assert b["source"]["place_cells_from"] == "the bag's map"
     assert a["map_recall"] > 0.02 and a["pc0"] > 0  # a map with learned borders
     assert abs(b["map_precision"] - a["map_precision"]) <= 0.05
     assert abs(b["map_recall"] - a["map_recall"]) <= 0.05
@@ -147,6 +151,8 @@ def test_zero_twist_uses_the_pose_and_no_map_scores_nothing(scan_mcap, tmp_path,
     assert rep["source"]["odometry_from"].startswith("pose")
     assert not rep["scored_against_map"] and "map_precision" not in rep
     assert rep["source"]["start_from"].startswith("the first odometry pose")
+    assert rep["source"]["place_cells_from"].startswith("assumed (no map in the bag)")
+    assert "place.n_cells: auto: assumed" in capsys.readouterr().out
     assert rep["odometry_integration_error"]["position_m_max"] < 0.02
     assert 0 <= rep["path_coverage"] <= 1 and rep["pc0"] + rep["pc1"] > 0
     assert "not ground truth" in RunData(out).maze.name

@@ -95,7 +95,7 @@ def test_what_nir_cannot_express_is_listed_with_counts(read, data):
     left = json.loads(read.metadata["left_out"])
     counts = json.loads(read.metadata["left_out_counts"])
     mult = [x["name"] for x in left if x["kind"] == "Multiply"]
-    assert sorted(mult) == sorted(conn.network.multiplies) and len(mult) == 36
+    assert sorted(mult) == sorted(conn.network.multiplies) and len(mult) == 37  # + token_hold
     assert counts["Multiply"] == len(conn.network.multiplies)
     assert counts["Multiply trees"] == synapse_counts(conn, data.brain.sim)["total_trees"]
     assert counts["STDP"] == len(data.brain.plastic_projections())

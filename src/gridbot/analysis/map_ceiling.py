@@ -44,7 +44,7 @@ def ceiling(run_dir: str) -> list[tuple[str, float, float, float]]:
     pts = data.free_points(0.05)
     types = decode.pc_types(conn, sim)
     fire = decode.pc_firing(conn, sim, pts)
-    W = sim.weights("pc_bc")
+    W = sim.weights("pc_bc", writable=False)
     th = conn.config.border.threshold
     truth = true_border_directions(maze, pts, W.shape[1], data.border_near_m)
     rows = []

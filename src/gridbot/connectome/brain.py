@@ -114,7 +114,7 @@ class Brain:
         self._ready = False
 
     def _new_log(self) -> Recruitment:
-        return Recruitment(types=np.full(self.conn.config.place.n_cells, -1, np.int64))
+        return Recruitment(types=np.full(self.conn.config.place.pool, -1, np.int64))
 
     @property
     def pc_types(self) -> np.ndarray:
@@ -166,10 +166,10 @@ class Brain:
         delta = conn.config.odometry.distance_per_spike
         sim.voltage("speed")[:] = (0.5 * delta, (0.5 - HYSTERESIS) * delta)
         n = conn.n_side
-        inputs |= {"hdc": np.zeros(conn.hdc_deg.size), "token": np.zeros(conn.config.place.n_cells)}
+        inputs |= {"hdc": np.zeros(conn.hdc_deg.size)}
         inputs["hdc"][c % conn.hdc_deg.size] = 1.0
-        if token >= 0:
-            inputs["token"][token] = 1.0
+        if token >= 0:  # its self-hold (d1) lights it on the calibration tick
+            sim.set_previous_spikes("token", [token])
         vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
         for k, name in enumerate(conn.gc_layers):
             phase = np.array([x, y]) / conn.gc_width[k]

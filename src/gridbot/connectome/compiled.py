@@ -22,7 +22,7 @@ from gridbot.connectome.decode import _combine, _phases
 from gridbot.connectome.encode import BAD_FACTOR
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
-from gridbot.engine.build import H_EXT, H_SPK
+from gridbot.engine.build import H_EXT, H_HCNT, H_HLST, H_N, H_NPOP, H_R, H_SPK
 from gridbot.engine.numba_backend import tick_kernel
 
 # int64 parameters and state of one brain (``CompiledBrain.bi``)
@@ -31,8 +31,8 @@ from gridbot.engine.numba_backend import tick_kernel
  BI_LMC, BI_CW, BI_CCW, BI_BC, BI_N_BC, BI_N_NEAR, BI_HDC, BI_N_HDC, BI_GC, BI_N_GC_LAYERS,
  BI_N_SIDE, BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
  BI_N_EVENTS, BI_EXHAUSTED, BI_N_BANDS, BI_N_OFFSETS, BI_PC0_TAG,
- BI_PC1_TAG) = range(42)  # fmt: skip
-BI_SIZE = 42
+ BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP) = range(44)  # fmt: skip
+BI_SIZE = 44
 # float64 parameters and state (``CompiledBrain.bf``)
 (BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
  BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
@@ -66,7 +66,10 @@ class CompiledBrain:
         bi[BI_SDC_RACE], bi[BI_SDC] = sl["sdc_race"].start, sl["sdc"].start
         bi[BI_N_SDC] = cfg.step.n_directions
         bi[BI_RELAY0], bi[BI_RELAY1] = sl["relay0"].start, sl["relay1"].start
-        bi[BI_TOKEN], bi[BI_N_PC], bi[BI_PC] = sl["token"].start, cfg.place.n_cells, sl["pc"].start
+        bi[BI_TOKEN], bi[BI_N_PC], bi[BI_PC] = sl["token"].start, cfg.place.pool, sl["pc"].start
+        # their populations' rows in the engine's spike lists (the first spike of a layer
+        # is read there, not by scanning the pool)
+        bi[BI_TOKEN_POP], bi[BI_PC_POP] = b.order.index("token"), b.order.index("pc")
         bi[BI_LMC] = sl["lmc"].start
         bi[BI_PC0_TAG], bi[BI_PC1_TAG] = sl["pc0_tag"].start, sl["pc1_tag"].start
         bi[BI_CW], bi[BI_CCW] = sl["amc"].start + AMC_CW, sl["amc"].start + AMC_CCW
@@ -97,8 +100,8 @@ class CompiledBrain:
         self.gc_spacing = np.asarray(conn.gc_spacing, float)
         self.stats = np.zeros(ST_SIZE)
         bf[BF_BAD] = BAD_FACTOR
-        self.types = np.zeros(cfg.place.n_cells, np.int64)
-        self.events = np.zeros((cfg.place.n_cells + 1, 3), np.int64)
+        self.types = np.zeros(cfg.place.pool, np.int64)
+        self.events = np.zeros((cfg.place.pool + 1, 3), np.int64)
         self.drive = np.zeros(cfg.step.n_directions)
         self.phases = np.zeros((len(conn.gc_layers), 2))
         self.xy = np.zeros(2)
@@ -224,6 +227,16 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
     fb[e + bi[BI_RELAY1]] = recruit
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _first_spike(ib, im, tick, off, pop):  # pragma: no cover
+    """The first neuron of population ``pop`` (at neuron offset ``off``) that spiked on
+    ``tick`` (-1: none), from the engine's ascending spike list of that tick."""
+    now = tick % im[H_R]
+    if ib[im[H_HCNT] + now * im[H_NPOP] + pop] == 0:
+        return -1
+    return ib[im[H_HLST] + now * im[H_N] + off]
+
+
 @njit(cache=True, nogil=True)
 def network_tick(fb, ib, bb, im, fm, bi, bf, types, events):  # pragma: no cover
     """The engine's tick, the recruitment log and the motor read-out of ``Brain.step``;
@@ -246,12 +259,7 @@ def network_tick(fb, ib, bb, im, fm, bi, bf, types, events):  # pragma: no cover
             types[bi[BI_TOKEN_PREV]] = kind
         else:
             bi[BI_EXHAUSTED] += 1
-    k = -1
-    for i in range(bi[BI_N_PC]):  # argmax of the token layer
-        if bb[s + bi[BI_TOKEN] + i]:
-            k = i
-            break
-    bi[BI_TOKEN_PREV] = k
+    bi[BI_TOKEN_PREV] = _first_spike(ib, im, bi[BI_TICK] - 1, bi[BI_TOKEN], bi[BI_TOKEN_POP])
     dec = bf[BF_DECAY]
     bf[BF_MT_LMC] = bf[BF_MT_LMC] * dec + (1.0 if bb[s + bi[BI_LMC]] else 0.0)
     bf[BF_MT_CW] = bf[BF_MT_CW] * dec + (1.0 if bb[s + bi[BI_CW]] else 0.0)
@@ -262,7 +270,7 @@ def network_tick(fb, ib, bb, im, fm, bi, bf, types, events):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def activity(bb, bi, near_left, near_right, out):  # pragma: no cover
+def activity(bb, ib, im, bi, near_left, near_right, out):  # pragma: no cover
     """``Brain.activity`` into ``out`` (int64): pc0 active, pc1 active (the PC0 / PC1 tag
     cells' spikes), recruited, border near, LMC, near left, near right, moved, turn (CCW
     minus CW rotation spikes), the first PC that fired (-1: none) (the SDC and BC spikes
@@ -285,12 +293,7 @@ def activity(bb, bi, near_left, near_right, out):  # pragma: no cover
     out[7] = 1 if bb[s + bi[BI_SPEED] + FWD] else 0
     r = s + bi[BI_ROT]
     out[8] = (1 if bb[r + CCW] else 0) - (1 if bb[r + CW] else 0)
-    first = -1
-    for i in range(bi[BI_N_PC]):
-        if bb[s + bi[BI_PC] + i]:
-            first = i
-            break
-    out[9] = first
+    out[9] = _first_spike(ib, im, bi[BI_TICK] - 1, bi[BI_PC], bi[BI_PC_POP])
 
 
 @njit(cache=True, nogil=True)

@@ -46,7 +46,7 @@ def heading_deg(conn: Connectome, sim: Simulator) -> float:
         return float("nan")
     deg = conn.deg_per_hdc
     cell = _circ_centre(active, conn.hdc_deg.size) * deg
-    v = sim.voltage("rot")
+    v = sim.voltage("rot", writable=False)
     ccw = v[CCW] + (deg if sim.spikes("rot")[CW] else 0.0)  # partner charge due next tick
     return float((cell + ccw - 0.5 * deg) % 360.0)
 
@@ -69,7 +69,8 @@ def grid_phases(conn: Connectome, sim: Simulator) -> np.ndarray:
     with no active cell."""
     spk = np.concatenate([sim.spikes(name) for name in conn.gc_layers])
     out = np.empty((len(conn.gc_layers), 2))
-    _phases(spk, conn.n_side, sim.voltage("gc_vx"), sim.voltage("gc_vy"),
+    vx, vy = sim.voltage("gc_vx", writable=False), sim.voltage("gc_vy", writable=False)
+    _phases(spk, conn.n_side, vx, vy,
             sim.spikes("gc_vx"), sim.spikes("gc_vy"), float(conn.config.grid.turn_inhibition),
             out)  # fmt: skip
     return out
@@ -144,7 +145,8 @@ def position(conn: Connectome, sim: Simulator, centre=(0.0, 0.0)) -> np.ndarray:
     h = heading_deg(conn, sim) * (math.pi / 180.0)
     if math.isfinite(h):
         delta = conn.config.odometry.distance_per_spike
-        fwd = sim.voltage("speed")[FWD] + (delta if sim.spikes("speed")[BACK] else 0.0)
+        fwd = sim.voltage("speed", writable=False)[FWD]
+        fwd += delta if sim.spikes("speed")[BACK] else 0.0
         xy[0] += (fwd - 0.5 * delta) * math.cos(h)
         xy[1] += (fwd - 0.5 * delta) * math.sin(h)
     return xy
@@ -170,30 +172,48 @@ def pc_current(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=No
     PC columns ``cells`` if given)."""
     cols = slice(None) if cells is None else np.asarray(cells)
     pats = gc_pattern(conn, positions)
-    cur = sim.weights("tonic_pc")[0][None, cols]  # the tonic cell fires every tick
+    cur = sim.weights("tonic_pc", writable=False)[0][None, cols]  # the tonic cell fires every tick
     for k, proj in zip(conn.gc_pc_layer, conn.gc_pc, strict=True):
-        cur = cur + pats[k] @ sim.weights(proj)[:, cols]
+        cur = cur + pats[k] @ sim.weights(proj, writable=False)[:, cols]
     return cur
 
 
+def learned_cells(conn: Connectome, sim: Simulator) -> np.ndarray:
+    """The PCs holding any GC -> PC synapse (ascending): the only ones that can fire from
+    the GC code (a free PC gets no current)."""
+    has = np.zeros(conn.config.place.pool, dtype=bool)
+    for proj in conn.gc_pc:
+        has |= sim.synapses(proj).any(axis=0)
+    return np.flatnonzero(has)
+
+
 def pc_firing(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=None) -> np.ndarray:
-    return pc_current(conn, sim, positions, cells) >= conn.config.place.threshold
+    """``(k, n_pc)`` bool (or ``(k, len(cells))``): which PCs fire at ``positions``, computed
+    for the learned PCs only (the cost follows the PCs recruited, not the pool)."""
+    thr = conn.config.place.threshold
+    if cells is not None:
+        return pc_current(conn, sim, positions, cells) >= thr
+    used = learned_cells(conn, sim)
+    k = np.atleast_2d(np.asarray(positions, float)).shape[0]
+    out = np.zeros((k, conn.config.place.pool), dtype=bool)
+    if used.size:
+        out[:, used] = pc_current(conn, sim, positions, used) >= thr
+    return out
 
 
 def pc_types(conn: Connectome, sim: Simulator) -> np.ndarray:
     """Per PC: -1 not recruited, 0 PC0 (border), 1 PC1 (general)."""
-    out = np.full(conn.config.place.n_cells, -1)
-    has = np.zeros(out.size, dtype=bool)
-    for proj in conn.gc_pc:
-        has |= sim.synapses(proj).any(axis=0)
+    out = np.full(conn.config.place.pool, -1)
+    has = learned_cells(conn, sim)
     out[has] = 0
-    out[has & sim.synapses("tonic_pc")[0]] = 1
+    out[has[sim.synapses("tonic_pc")[0][has]]] = 1
     return out
 
 
 def _recall(conn: Connectome, sim: Simulator, positions, proj: str, threshold: float) -> np.ndarray:
-    fire = pc_firing(conn, sim, positions).astype(float)
-    return fire @ sim.weights(proj) >= threshold
+    used = learned_cells(conn, sim)  # a free PC never fires: its rows add nothing
+    fire = pc_current(conn, sim, positions, used) >= conn.config.place.threshold
+    return fire.astype(float) @ sim.weights(proj, writable=False)[used] >= threshold
 
 
 def bc_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:

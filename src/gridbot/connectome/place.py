@@ -33,7 +33,7 @@ import numpy as np
 
 from gridbot.connectome.config import ConnectomeConfig
 from gridbot.connectome.grid import disc_offsets, gc_names
-from gridbot.connectome.units import identity, threshold_unit
+from gridbot.connectome.units import threshold_unit
 from gridbot.engine import STDP, Multiply, Network, Population, Projection
 from gridbot.errors import ValidationError
 
@@ -79,16 +79,21 @@ def field_weights(cfg: ConnectomeConfig) -> tuple[tuple[float, ...], float]:
 
 def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt, p, s = cfg.dt, cfg.place, cfg.sensory
-    n = p.n_cells
+    n = p.pool
     near = np.zeros((s.n_bands * s.n_offsets, 1))
     near[: s.n_offsets] = 1.0
     net.add(threshold_unit("relay0", 1, dt))
     net.add(Projection("sbc_relay0", "sbc", "relay0", near))
     net.add(threshold_unit("relay1", 1, dt, input_port=True))
     net.add(Projection("relay0_relay1", "relay0", "relay1", BIG, sign="inh"))
-    net.add(threshold_unit("token", n, dt, input_port=True))
-    net.add(Projection("token_hold", "token", "token", identity(n), delay=1))
+    # the token: one cell (the next free PC) holds itself from tick to tick, a one-to-one
+    # link written as a single-tree product with the always-on ``tonic`` cell (the same
+    # current as an identity projection, but the engine visits only the cell that spiked,
+    # not an n x n matrix: the pool's cost follows the cells recruited, docs/engine.md)
+    net.add(Population("tonic", 1, tau_m=dt, threshold=0.5, bias=1.0))  # fires every tick
+    net.add(threshold_unit("token", n, dt))
     i = np.arange(n)
+    net.add(Multiply("token_hold", "token", "token", i[None, :], "tonic", [0], a_delay=1))
     prev = np.where(i > 0, i - 1, -1)[None, :]
     net.add(threshold_unit("pc", n, dt, threshold=p.threshold))
     for r in ("relay0", "relay1"):
@@ -120,7 +125,6 @@ def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
         if w > 0:
             net.add(Projection(f"{gc}_pc", gc, "pc", 1.0, plasticity=STDP(
                 A=1.0, wmax=w, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
-    net.add(Population("tonic", 1, tau_m=dt, threshold=0.5, bias=1.0))  # fires every tick
     net.add(Projection("tonic_pc", "tonic", "pc", 1.0, plasticity=STDP(
         A=1.0, wmax=w_tonic, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
     return ["relay0", "relay1", "relay", "token", "pc", "tonic", *extra]

@@ -47,6 +47,8 @@ class _Section:
 
 
 POS = {"low": 0, "open_low": True}
+#: the paper's pool of place cells (``place.n_cells: auto`` without a world)
+PAPER_POOL = 500
 NONNEG = {"low": 0}
 PROB = {"low": 0, "open_low": True, "high": 1}
 
@@ -236,9 +238,14 @@ class PlaceConfig(_Section):
     fraction reaches ``pc0_fraction``, a PC1 where it reaches ``pc1_fraction`` (larger
     fields). With the default weights a PC1 field is the learned cell of the coarse 7 m
     module (a 0.7 m square) and a PC0 field needs the 0.7 / 1.0 m modules to agree too.
+
+    ``n_cells``: the pool, a number or ``auto`` (the default): sized by the run from the
+    world it maps (``gridbot.experiment.protocol.place_cells_for``: the paper's 500, or
+    more for a world whose reachable area and outline need more); without a world (a
+    standalone ``Connectome()``) ``auto`` is the paper's 500.
     """
 
-    n_cells: int = 500
+    n_cells: int | str = "auto"
     pc0_fraction: float = 0.75
     pc1_fraction: float = 0.6
     threshold: float = 1.0
@@ -250,13 +257,25 @@ class PlaceConfig(_Section):
     #: (false: any firing PC blocks it, as in the paper's text)
     general_recruit_in_pc0: bool = True
     _checks = (
-        ("n_cells", {"low": 1, "integer": True}),
         ("pc0_fraction", PROB),
         ("pc1_fraction", PROB),
         ("threshold", POS),
     )
 
+    @property
+    def pool(self) -> int:
+        """The number of PCs (``auto`` unresolved: the paper's 500)."""
+        return PAPER_POOL if self.n_cells == "auto" else int(self.n_cells)
+
     def _extra(self) -> None:
+        n = self.n_cells
+        if n != "auto" and (isinstance(n, bool) or not isinstance(n, int)):
+            raise ConfigTypeError(
+                f"PlaceConfig.n_cells: must be an integer or 'auto' (got {n!r}); 'auto' "
+                f"sizes the pool from the world (at least {PAPER_POOL})"
+            )
+        if n != "auto" and n < 1:
+            raise ValidationError(f"PlaceConfig.n_cells: must be >= 1 (got {n}), or 'auto'")
         for name in ("border_recruit_in_pc1", "general_recruit_in_pc0"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigTypeError(

@@ -101,7 +101,7 @@ def _open_loop_worker(out: Path, n_ticks: int, seed: int, repeats: int, fast_mat
         loop_s.append(time.process_time() - c1)
         wall_s.append(time.perf_counter() - t1)
     t, i = bn.spikes()
-    w = {k: bn.weights(k, sim.weights(k).shape) for k in bn.plastic}
+    w = {k: bn.weights(k, sim.weights(k, writable=False).shape) for k in bn.plastic}
     np.savez(out / "result.npz", t=t, i=i, **{f"w_{k}": v for k, v in w.items()})
     prof = _profile_by_kind(bn.net.profiling_info) if profile else None
     info = {"profile": prof, "build_s": build_s, "loop_cpu_s": loop_s, "binary_wall_s": wall_s,
@@ -186,7 +186,7 @@ def brian2_stepped(n_ticks: int, seed: int, target: str):
     bn.net.run((n_ticks - 1) * dt, namespace={})
     cpu, wall = time.process_time() - c1, time.perf_counter() - t1
     t, i = bn.spikes()
-    w = {k: bn.weights(k, sim.weights(k).shape) for k in bn.plastic}
+    w = {k: bn.weights(k, sim.weights(k, writable=False).shape) for k in bn.plastic}
     return {"first_tick_s": first, "cpu_s": cpu, "wall_s": wall, "t": t, "i": i, "w": w}
 
 
@@ -227,7 +227,7 @@ def ours_stepped(n_ticks: int, seed: int):
 
 
 def _plastic_weights(sim) -> dict[str, np.ndarray]:
-    return {k: sim.weights(k).copy() for k, p in sim.network.projections.items()
+    return {k: sim.weights(k, writable=False).copy() for k, p in sim.network.projections.items()
             if p.plasticity is not None}  # fmt: skip
 
 

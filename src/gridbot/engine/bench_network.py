@@ -183,7 +183,8 @@ def seed_bumps(sim) -> None:
 def census(sim) -> dict[str, int]:
     """Synapses of the benchmark network: fixed (non-zero weights), plastic, trees."""
     net = sim.network
-    fixed = sum(int(np.count_nonzero(sim.weights(k))) for k, p in net.projections.items()
+    w = sim.weights
+    fixed = sum(int(np.count_nonzero(w(k, writable=False))) for k, p in net.projections.items()
                 if p.plasticity is None)  # fmt: skip
     plastic = sum(sim.n_synapses(k) for k, p in net.projections.items() if p.plasticity)
     trees = sum(int(np.count_nonzero(m.a_index >= 0)) for m in net.multiplies.values())

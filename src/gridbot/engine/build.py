@@ -5,9 +5,14 @@ All mutable state lives in three flat buffers (see ``docs/engine.md``):
 - ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c``
 - ``ibuf`` (int64): ``refr (N) | scratch (max pop size) | nz count per channel (C) |
   nz list (X) | spike count per history row and population (R*P) | spike list per history
-  row (R*N) | merge scratch (max pop size)``. The counts and lists are derived from ``x``
-  and ``hist`` (ascending indices of the non-zero entries, for event-driven propagation)
-  and rebuilt by :meth:`Built.refresh_derived` after ``x`` or ``hist`` is set from outside.
+  row (R*N) | merge scratch (max pop size) | reach per projection (Q) | awake per
+  population (P)``. The counts and lists are derived from ``x`` and ``hist`` (ascending
+  indices of the non-zero entries, for event-driven propagation); ``reach`` (1 + the last
+  post column with a non-zero weight or an existing synapse: the columns a projection can
+  drive) and ``awake`` (of a population that can rest: 1 + its last neuron that is not at
+  rest, v = 0, I = 0, not refractory, no spike; every neuron past it is at rest) are upper
+  bounds the kernel keeps while it runs. All are rebuilt by :meth:`Built.refresh_derived`
+  after the state is set from outside.
 - ``bbuf`` (bool): ``spiked (N) | hist (R*N) | exists (E) | allowed (E)``
 
 and the constant metadata in two tables ``imeta`` (int64) and ``fmeta`` (float64) whose
@@ -31,20 +36,23 @@ H_X, H_W, H_EXT, H_NOISE, H_I, H_C = 5, 6, 7, 8, 9, 10
 H_SPK, H_HIST, H_EXISTS, H_ALLOWED = 11, 12, 13, 14
 H_POP, H_CH, H_DEL, H_IN, H_PROJ, H_MULT, H_PL, H_ZCH, H_STL = 15, 16, 17, 18, 19, 20, 21, 22, 23
 H_FPOP, H_FCH, H_FPL, H_ISCR, H_NZC, H_NZL = 24, 25, 26, 27, 28, 29
-H_HCNT, H_HLST, H_MSCR = 30, 31, 32
-HEADER = 33
+H_HCNT, H_HLST, H_MSCR, H_REACH, H_AWAKE = 30, 31, 32, 33, 34
+HEADER = 35
 # per-row widths of the int tables
-POP_W = 12  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1
+POP_W = 14  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1,
+#            can rest (no port, bias or noise, threshold > 0: see can_rest), input port
 CH_W = 5  # pre neuron offset, size, delay, x offset (absolute in fbuf), pre population index
 IN_W = 3  # kind (0 projection, 1 multiply), sign (+1 / -1), id
 PROJ_W = 5  # channel, w offset (abs), n_pre, n_post, post offset
-MULT_W = 14  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
+MULT_W = 15  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
 #             (fmeta), n_runs (0: visit every tree), bptr off (imeta, n_runs * (n_b + 1)
 #             entries, see _tree_runs), single tree (m == 1), aptr off (imeta, n_a + 1),
 #             apost off (imeta): the posts whose A synapse is a neuron k are
-#             apost[aptr[k]:aptr[k+1]] (single tree only)
-PL_W = 8  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
-#          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per post)
+#             apost[aptr[k]:aptr[k+1]] (single tree only), amax off (imeta, n_a): 1 + the
+#             last of those posts (single tree only)
+PL_W = 9  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
+#          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per
+#          post), projection index (its reach slot)
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
 FPOP_W, FPL_W = 4, 3
 F_FLOOR = 0  # fmeta[0] = trace floor
@@ -119,7 +127,9 @@ class Built:
         raise AttributeError(name)
 
     def refresh_derived(self) -> None:
-        """Rebuild what is derived from ``x`` and ``hist`` (after they were written)."""
+        """Rebuild what is derived from the state (after ``x``, ``hist``, ``v``, ``W`` ...
+        were written from outside)."""
+        self.refresh_bounds()
         x, cnt, lst = self.views["x"], self.views["nz_count"], self.views["nz_list"]
         for c, ch in enumerate(self.channels):
             nz = np.flatnonzero(x[ch.start : ch.start + ch.size])
@@ -132,6 +142,26 @@ class Built:
                 nz = np.flatnonzero(hist[r, sl])
                 hcnt[r, p] = nz.size
                 hlst[r, sl.start : sl.start + nz.size] = nz
+
+    def refresh_bounds(self) -> None:
+        """Rebuild ``reach`` and ``awake`` (see the module docstring) from the weights,
+        masks, voltages, currents and spikes."""
+        reach, awake = self.views["reach"], self.views["awake"]
+        for q, (name, p) in enumerate(self.projections.items()):
+            used = self.weight_block(name) != 0
+            if p.plastic >= 0:
+                used |= self.mask_block(name, "exists")
+            cols = np.flatnonzero(used.any(axis=0))
+            reach[q] = cols[-1] + 1 if cols.size else 0
+        v, refr, spk, cur = self.views["v"], self.views["refr"], self.views["spiked"], self.I
+        rests = self.imeta[self.imeta[H_POP] + 12 :: POP_W][: len(self.order)]
+        for p, name in enumerate(self.order):
+            sl = self.pop_slices[name]
+            if not rests[p]:
+                awake[p] = sl.stop - sl.start
+                continue
+            busy = np.flatnonzero((v[sl] != 0) | (refr[sl] != 0) | spk[sl] | (cur[sl] != 0))
+            awake[p] = busy[-1] + 1 if busy.size else 0
 
     def weight_block(self, name: str) -> np.ndarray:
         """The live ``(pre, post)`` weight block of projection ``name`` (a view)."""
@@ -254,6 +284,7 @@ def build(network: Network) -> Built:
     il = _Alloc()
     o_refr, o_iscr, o_nzc, o_nzl = il.take(N), il.take(max_post), il.take(n_ch), il.take(X)
     o_hcnt, o_hlst, o_mscr = il.take(R * P), il.take(R * N), il.take(max_post)
+    o_reach, o_awake = il.take(len(proj_info)), il.take(P)
     ibuf = np.zeros(il.n, np.int64)
     bl = _Alloc()
     o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
@@ -301,7 +332,8 @@ def build(network: Network) -> Built:
         stl_rows += [proj_info[k].plastic for k in plastic if proj_info[k].post == name]
         pop_rows.append((pop_off[name], pop.size, pop.reset == "subtract", pop.leak,
                          pop.refractory, pop.noise_std > 0, i0, len(in_rows), z0,
-                         len(zch_rows), s0, len(stl_rows)))  # fmt: skip
+                         len(zch_rows), s0, len(stl_rows), can_rest(pop),
+                         pop.input_port))  # fmt: skip
         fpop_rows.append((dt / pop.tau_m, pop.r, pop.threshold, pop.bias))
     head[H_POP] = iput(pop_rows)
     head[H_CH] = iput(
@@ -319,17 +351,19 @@ def build(network: Network) -> Built:
         ag = np.where(m.a_index >= 0, xa0 + m.a_index, o_x + X)  # -1 -> the zero slot
         bg = o_x + channels[info.channel_b].start + m.b_index
         n_runs, bptr = _tree_runs(np.asarray(m.b_index, np.int64), pops[m.b_pre].size)
-        single, aptr, apost = m.n_trees == 1, [0], [0]
+        single, aptr, apost, amax = m.n_trees == 1, [0], [0], [0]
         if single:  # inverse of a_index: posts grouped by their A neuron, ascending
             a0 = m.a_index[0]
             posts = np.flatnonzero(a0 >= 0)
             posts = posts[np.argsort(a0[posts], kind="stable")]
             apost = posts
             aptr = np.searchsorted(a0[posts], np.arange(pops[m.a_pre].size + 1))
+            amax = np.zeros(pops[m.a_pre].size, np.int64)
+            np.maximum.at(amax, a0[a0 >= 0], np.flatnonzero(a0 >= 0) + 1)
         mult_rows.append((info.channel_a, info.channel_b, m.n_trees, pops[m.post].size,
                           pop_off[m.post], iput(ag), iput(bg), fput(m.a_weight),
                           fput(m.b_weight), n_runs, iput(bptr), single, iput(aptr),
-                          iput(apost)))  # fmt: skip
+                          iput(apost), iput(amax)))  # fmt: skip
     head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:
@@ -337,9 +371,8 @@ def build(network: Network) -> Built:
         sch = ch_key[(p.pre, float(stdp.tau_pre), net.projections[name].delay)]
         gate = stdp.gate
         g_off, g_size = (pop_off[gate], pops[gate].size) if gate is not None else (0, 0)
-        pl_rows.append(
-            (sch, o_w + p.w_start, *p.shape, pop_off[p.post], p.mask_start, g_off, g_size)
-        )
+        pl_rows.append((sch, o_w + p.w_start, *p.shape, pop_off[p.post], p.mask_start, g_off,
+                        g_size, list(proj_info).index(name)))  # fmt: skip
         fpl_rows.append((stdp.A, stdp.wmax, float(np.exp(-stdp.decay * dt))))
     head[H_PL] = iput(pl_rows) if pl_rows else ipos[0]
     head[H_ZCH] = iput(zch_rows) if zch_rows else ipos[0]
@@ -357,6 +390,7 @@ def build(network: Network) -> Built:
     head[[H_X, H_W, H_EXT, H_NOISE, H_I, H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
     head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, o_iscr
     head[[H_NZC, H_NZL, H_HCNT, H_HLST, H_MSCR]] = o_nzc, o_nzl, o_hcnt, o_hlst, o_mscr
+    head[[H_REACH, H_AWAKE]] = o_reach, o_awake
     imeta = np.concatenate([head, *itabs]) if itabs else head
     fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
 
@@ -376,9 +410,21 @@ def build(network: Network) -> Built:
         "hist_list": ibuf[o_hlst : o_hlst + R * N].reshape(R, N),
         "exists": bbuf[o_ex : o_ex + E],
         "allowed": bbuf[o_al : o_al + E],
+        "reach": ibuf[o_reach : o_reach + len(proj_info)],
+        "awake": ibuf[o_awake : o_awake + P],
     }
-    return Built(net, order, pop_slices, channels, proj_info, mult_info,
-                 fbuf, ibuf, bbuf, imeta, fmeta, views)  # fmt: skip
+    built = Built(net, order, pop_slices, channels, proj_info, mult_info,
+                  fbuf, ibuf, bbuf, imeta, fmeta, views)  # fmt: skip
+    built.refresh_bounds()
+    return built
+
+
+def can_rest(pop) -> bool:
+    """Whether the kernel may skip ``pop``'s neurons that are at rest (v = 0, I = 0, not
+    refractory, no spike) and get no input: with no port, bias or noise and a positive
+    threshold such a neuron stays at rest exactly (v + k*(r*0 - v) == +0, 0 < threshold)."""
+    return (not pop.input_port and pop.bias == 0.0 and pop.noise_std == 0.0
+            and pop.threshold > 0.0)  # fmt: skip
 
 
 def incoming(built: Built, post: str) -> list[Projection | Multiply]:

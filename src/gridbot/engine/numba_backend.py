@@ -16,6 +16,7 @@ from gridbot.engine.build import (
     FPL_W,
     FPOP_W,
     H_ALLOWED,
+    H_AWAKE,
     H_C,
     H_CH,
     H_DEL,
@@ -43,6 +44,7 @@ from gridbot.engine.build import (
     H_POP,
     H_PROJ,
     H_R,
+    H_REACH,
     H_SPK,
     H_STL,
     H_X,
@@ -68,7 +70,15 @@ from gridbot.engine.numba_ops import (
 @njit(cache=True, nogil=True)
 def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
     """One whole tick (steps 1-4 of docs/engine.md). Returns -1, or the index of the first
-    neuron whose external input is NaN or infinite (then nothing was changed)."""
+    input-port neuron whose external input is NaN or infinite (then nothing was changed).
+
+    A population that can rest (``build.can_rest``) is updated only up to the last neuron
+    that is not at rest or may get input this tick (its ``awake`` bound, the ``reach`` of
+    its projections whose pre neurons are active, every post of a multiply whose B neurons
+    are active, the posts of a single tree's active A neurons): the others would compute
+    v = +0, I = +0 and no spike, which they hold already. A projection's current is
+    computed and added over its ``reach`` columns only (the rest add +0). Exact: the
+    same state and spikes as updating every neuron (docs/engine.md)."""
     N, R = im[H_N], im[H_R]
     floor = fm[0]
     o_hist, o_spk, o_i, o_c = im[H_HIST], im[H_SPK], im[H_I], im[H_C]
@@ -76,15 +86,25 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
     o_ex, o_al, o_iscr = im[H_EXISTS], im[H_ALLOWED], im[H_ISCR]
     o_x, o_nzc, o_nzl, P = im[H_X], im[H_NZC], im[H_NZL], im[H_NPOP]
     o_hcnt, o_hlst, o_mscr = im[H_HCNT], im[H_HLST], im[H_MSCR]
+    o_reach, o_awake = im[H_REACH], im[H_AWAKE]
     now = tick % R
-    # (0) refuse non-finite external input before touching any state
+    # (0) refuse non-finite external input (of the input ports: no other population reads
+    # its ext) before touching any state
     bad = 0
-    for n in range(N):
-        bad += 0 if abs(fb[o_ext + n]) <= 1.7976931348623157e308 else 1
+    for p in range(P):
+        row = im[H_POP] + p * POP_W
+        if im[row + 13]:
+            o = o_ext + im[row]
+            for n in range(im[row + 1]):
+                bad += 0 if abs(fb[o + n]) <= 1.7976931348623157e308 else 1
     if bad:
-        for n in range(N):
-            if not abs(fb[o_ext + n]) <= 1.7976931348623157e308:
-                return n
+        for p in range(P):
+            row = im[H_POP] + p * POP_W
+            if im[row + 13]:
+                o = o_ext + im[row]
+                for n in range(im[row + 1]):
+                    if not abs(fb[o + n]) <= 1.7976931348623157e308:
+                        return im[row] + n
     # (1) delayed channels
     for kk in range(im[H_NDEL]):
         c = im[im[H_DEL] + kk]
@@ -110,29 +130,37 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         subtract, leak, refractory, has_noise = im[row + 2], im[row + 3], im[row + 4], im[row + 5]
         frow = im[H_FPOP] + p * FPOP_W
         k, r, thr, bias = fm[frow], fm[frow + 1], fm[frow + 2], fm[frow + 3]
+        rests = im[row + 12]
+        hi = _awake(ib, im, o_awake + p, row, o_nzc, o_nzl, o_x, o_reach, size) if rests else size
         ci = o_i + off
-        cur = fb[ci : ci + size]
-        ext = fb[o_ext + off : o_ext + off + size]
-        for i in range(size):  # I = 0 + ext (+ bias) (+ noise), the numpy order
-            cur[i] = 0.0 + ext[i]
+        cur = fb[ci : ci + hi]
+        if im[row + 13]:  # I = 0 + ext (+ bias) (+ noise), the numpy order
+            ext = fb[o_ext + off : o_ext + off + hi]
+            for i in range(hi):
+                cur[i] = 0.0 + ext[i]
+        else:
+            for i in range(hi):
+                cur[i] = 0.0
         if bias != 0.0:
-            for i in range(size):
+            for i in range(hi):
                 cur[i] += bias
         if has_noise:
-            noise = fb[o_noise + off : o_noise + off + size]
-            for i in range(size):
+            noise = fb[o_noise + off : o_noise + off + hi]
+            for i in range(hi):
                 cur[i] += noise[i]
         for q in range(im[row + 6], im[row + 7]):
             irow = im[H_IN] + q * IN_W
             kind, sign, idx = im[irow], im[irow + 1], im[irow + 2]
+            width = size
             if kind == 0:
                 prow = im[H_PROJ] + idx * PROJ_W
                 ch, woff, npre = im[prow], im[prow + 1], im[prow + 2]
                 xoff = im[im[H_CH] + ch * CH_W + 3]
                 lo = o_nzl + xoff - o_x
-                any_nz = _project(fb[o_c : o_c + size], fb[xoff : xoff + npre],
-                                  fb[woff : woff + npre * size], size, ib[lo : lo + npre],
-                                  ib[o_nzc + ch])  # fmt: skip
+                width = ib[o_reach + idx]
+                any_nz = width > 0 and _project(fb[o_c : o_c + size], fb[xoff : xoff + npre],
+                                                fb[woff : woff + npre * size], size, width,
+                                                ib[lo : lo + npre], ib[o_nzc + ch])  # fmt: skip
             else:
                 mrow = im[H_MULT] + idx * MULT_W
                 ca, cb, m = im[mrow], im[mrow + 1], im[mrow + 2]
@@ -154,16 +182,18 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                     any_nz = _multiply(fb, im, fm, o_c, ag, aw, bg, bw, m, size)
             if any_nz:
                 if sign > 0:
-                    for i in range(size):
+                    for i in range(width):
                         fb[ci + i] += fb[o_c + i]
                 else:
-                    for i in range(size):
+                    for i in range(width):
                         fb[ci + i] -= fb[o_c + i]
-        spk = bb[o_spk + off : o_spk + off + size]
+        spk = bb[o_spk + off : o_spk + off + hi]
         spl = o_hlst + now * N + off  # this tick's spike list of the population
-        n_spk = _lif(fb[off : off + size], ib[off : off + size], fb[ci : ci + size], spk,
-                     k, r, thr, subtract, leak, refractory, ib[spl : spl + size])  # fmt: skip
+        n_spk = _lif(fb[off : off + hi], ib[off : off + hi], fb[ci : ci + hi], spk,
+                     k, r, thr, subtract, leak, refractory, ib[spl : spl + hi])  # fmt: skip
         ib[o_hcnt + now * P + p] = n_spk
+        if rests:
+            ib[o_awake + p] = _last_busy(fb, ib, bb, off, ci, o_spk + off, hi)
         # zero-delay channels of this population
         for z in range(im[row + 8], im[row + 9]):
             ch = im[im[H_ZCH] + z]
@@ -179,12 +209,12 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 q = im[im[H_STL] + z]
                 lrow = im[H_PL] + q * PL_W
                 sch, woff, moff = im[lrow], im[lrow + 1], im[lrow + 5]
-                goff, gsize = im[lrow + 6], im[lrow + 7]
+                goff, gsize, rslot = im[lrow + 6], im[lrow + 7], o_reach + im[lrow + 8]
                 A, wmax = fm[im[H_FPL] + q * FPL_W], fm[im[H_FPL] + q * FPL_W + 1]
                 xoff = im[im[H_CH] + sch * CH_W + 3]
                 _stdp(fb, ib, bb, woff, o_ex + moff, o_al + moff, xoff, o_nzl + xoff - o_x,
                       ib[o_nzc + sch], spl, n_spk, o_spk + goff, gsize, o_iscr, A, wmax,
-                      size)  # fmt: skip
+                      size, rslot)  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
         f = fm[im[H_FPL] + q * FPL_W + 2]
@@ -197,6 +227,43 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
     hrow = o_hist + (tick % R) * N
     bb[hrow : hrow + N] = bb[o_spk : o_spk + N]
     return -1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _awake(ib, im, slot, row, o_nzc, o_nzl, o_x, o_reach, size):  # pragma: no cover
+    """How many of a resting population's neurons to update this tick (see tick_kernel)."""
+    hi = ib[slot]
+    for q in range(im[row + 6], im[row + 7]):
+        if hi >= size:
+            return size
+        irow = im[H_IN] + q * IN_W
+        kind, idx = im[irow], im[irow + 2]
+        if kind == 0:
+            prow = im[H_PROJ] + idx * PROJ_W
+            if ib[o_nzc + im[prow]] > 0:
+                hi = max(hi, ib[o_reach + idx])
+            continue
+        mrow = im[H_MULT] + idx * MULT_W
+        if ib[o_nzc + im[mrow + 1]] == 0:  # no B neuron active: no current
+            continue
+        if not im[mrow + 11]:
+            return size
+        ca = im[mrow]  # one tree per post: the posts of the active A neurons
+        lst = o_nzl + im[im[H_CH] + ca * CH_W + 3] - o_x
+        amax = im[mrow + 14]
+        for u in range(ib[o_nzc + ca]):
+            hi = max(hi, im[amax + ib[lst + u]])
+    return min(hi, size)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _last_busy(fb, ib, bb, off, ci, so, hi):  # pragma: no cover - compiled
+    """1 + the last of the first ``hi`` neurons not at rest (v, I != 0, refractory or
+    spiked); 0 if all are."""
+    for i in range(hi - 1, -1, -1):
+        if fb[off + i] != 0.0 or fb[ci + i] != 0.0 or ib[off + i] != 0 or bb[so + i]:
+            return i + 1
+    return 0
 
 
 class NumbaBackend:

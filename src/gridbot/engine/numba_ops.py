@@ -53,18 +53,20 @@ def _trace_update(x, decay, floor, lst, cnt, spl, scnt, tmp):  # pragma: no cove
 
 
 @njit(cache=True, nogil=True)
-def _project(c, x, w, npost, lst, cnt):  # pragma: no cover - compiled
-    """c = sum over j with x_j != 0 (lst[:cnt], ascending) of x_j * W[j, :].
+def _project(c, x, w, npost, width, lst, cnt):  # pragma: no cover - compiled
+    """c[:width] = sum over j with x_j != 0 (lst[:cnt], ascending) of x_j * W[j, :width].
 
-    Skipping the x_j == 0 rows is exact: c starts at +0.0 and only gains terms >= 0."""
+    Skipping the x_j == 0 rows is exact: c starts at +0.0 and only gains terms >= 0; so is
+    skipping the columns past ``width`` (the projection's reach), which are all 0."""
     if cnt == 0:
         return False
-    c[:] = 0.0
+    for i in range(width):
+        c[i] = 0.0
     for u in range(cnt):
         j = lst[u]
         xj = x[j]
-        row = w[j * npost : (j + 1) * npost]
-        for i in range(npost):
+        row = w[j * npost : j * npost + width]
+        for i in range(width):
             c[i] += xj * row[i]
     return True
 
@@ -174,8 +176,9 @@ def _lif(v, refr, cur, spk, k, r, thr, subtract, leak, refractory, spl):  # prag
 
 @njit(cache=True, nogil=True)
 def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, lst, cnt, spl, scnt, goff, gsize, scr, A,
-          wmax, npost):  # pragma: no cover - compiled  # fmt: skip
-    """On post spikes (gated), w += A*(wmax - w)*x_pre for allowed pairs with x_pre > 0."""
+          wmax, npost, rslot):  # pragma: no cover - compiled  # fmt: skip
+    """On post spikes (gated), w += A*(wmax - w)*x_pre for allowed pairs with x_pre > 0;
+    the projection's reach ``ib[rslot]`` grows to cover every post that may learn."""
     if gsize == 1 and not bb[goff]:
         return
     n_post = 0  # the post neurons that spiked (and whose gate spiked)
@@ -184,8 +187,11 @@ def _stdp(fb, ib, bb, woff, exoff, aloff, xoff, lst, cnt, spl, scnt, goff, gsize
         if gsize <= 1 or bb[goff + i]:
             ib[scr + n_post] = i
             n_post += 1
-    if n_post == 0:
+    if n_post == 0 or cnt == 0:
         return
+    last = ib[scr + n_post - 1] + 1  # the spike list is ascending
+    if last > ib[rslot]:
+        ib[rslot] = last
     for v in range(cnt):  # the pre neurons with x_pre != 0 (x >= 0, so > 0), ascending
         j = ib[lst + v]
         xj = fb[xoff + j]

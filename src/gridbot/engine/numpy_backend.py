@@ -150,7 +150,7 @@ class NumpyBackend:
         ex, al = built.exists, built.allowed
         for q in range(int(im[B.H_NPL])):
             row = im[im[B.H_PL] + q * B.PL_W :][: B.PL_W]
-            sch, woff, npre, npost, _, moff, goff, gsize = (int(v) for v in row)
+            sch, woff, npre, npost, _, moff, goff, gsize = (int(v) for v in row[:8])
             A, wmax, f = fm[im[B.H_FPL] + q * B.FPL_W :][: B.FPL_W]
             sz = npre * npost
             plast.append(
@@ -172,7 +172,7 @@ class NumpyBackend:
         self.pops = []
         for p in range(int(im[B.H_NPOP])):
             row = im[im[B.H_POP] + p * B.POP_W :][: B.POP_W]
-            off, size, sub, leak, refr, noise, i0, i1, z0, z1, s0, s1 = (int(v) for v in row)
+            off, size, sub, leak, refr, noise, i0, i1, z0, z1, s0, s1 = (int(v) for v in row[:12])
             k, r, thr, bias = fm[im[B.H_FPOP] + p * B.FPOP_W :][: B.FPOP_W]
             inc = []
             rows = im[im[B.H_IN] + i0 * B.IN_W : im[B.H_IN] + i1 * B.IN_W].reshape(-1, B.IN_W)
@@ -209,6 +209,7 @@ class NumpyBackend:
             )
         self.R = built.history_rows
         self.chans = chans
+        self.ports = [p for p in self.pops if p.port]
         for p in self.pops:
             p.tmp = np.empty(p.sl.stop - p.sl.start)
         b = built
@@ -247,8 +248,10 @@ class NumpyBackend:
         """One tick; returns -1, or the index of the first neuron whose external input is
         NaN or infinite (then nothing was changed)."""
         fb, v, refr, spiked, hist, ext, noise, cur = self._views
-        if not np.isfinite(ext).all():
-            return int(np.flatnonzero(~np.isfinite(ext))[0])
+        for p in self.ports:  # only the input ports read ext
+            bad = ~np.isfinite(ext[p.sl])
+            if bad.any():
+                return p.sl.start + int(np.flatnonzero(bad)[0])
         nzc = self.nz
         # (1) delayed channels from the history at tick - delay
         for c in self.delayed:

@@ -77,6 +77,7 @@ class Simulator:
         self._has_probes = bool(network.probes)
         self._ext = self.built.ext
         self._backend_step = self._backend.step
+        self._stale = False  # a live view of v or W was handed out: rebuild the bounds
         for name, probe in network.probes.items():
             if probe.kind == "spikes":
                 sl = b.pop_slices[probe.target]
@@ -119,6 +120,8 @@ class Simulator:
     def step(self, inputs: dict[str, np.ndarray] | None = None) -> None:
         """Advance one tick; ``inputs`` maps input-port populations to their current."""
         used = self._apply_inputs(inputs) if inputs else False
+        if self._stale:
+            self.sync()
         if self._noisy:
             noise = self.built.noise
             for sl, std in self._noisy:
@@ -135,6 +138,13 @@ class Simulator:
         if self._has_probes:
             self._record()
         self.tick += 1
+
+    def sync(self) -> None:
+        """Take in voltages or weights written through :meth:`voltage` / :meth:`weights`
+        (the kernel's bounds of what can change, docs/engine.md); :meth:`step`,
+        :meth:`run_inputs` and the closed loop call it when such a view was handed out."""
+        self.built.refresh_bounds()
+        self._stale = False
 
     def run(self, n_ticks: int, inputs: dict[str, np.ndarray] | None = None) -> None:
         """``n_ticks`` steps with the same ``inputs`` every tick."""
@@ -195,9 +205,14 @@ class Simulator:
         """Which neurons of ``pop`` fired this (the last computed) tick (a copy)."""
         return self.built.spiked[self._slice(pop)].copy()
 
-    def voltage(self, pop: str) -> np.ndarray:
-        """Membrane voltages of ``pop`` (a live view; writing it sets the voltages)."""
-        return self.built.v[self._slice(pop)]
+    def voltage(self, pop: str, writable: bool = True) -> np.ndarray:
+        """Membrane voltages of ``pop`` (a live view; writing it sets the voltages;
+        ``writable=False``: a read-only view)."""
+        sl = self._slice(pop)
+        if not writable:
+            return _read_only(self.built.v[sl])
+        self._stale = True
+        return self.built.v[sl]
 
     def trace(self, projection: str) -> np.ndarray:
         """The trace a projection's current is computed from (a live, read-only view; the
@@ -205,9 +220,13 @@ class Simulator:
         ch = self.built.channels[self._proj(projection).channel]
         return _read_only(self.built.x[ch.start : ch.start + ch.size])
 
-    def weights(self, projection: str) -> np.ndarray:
-        """The live ``(pre, post)`` weight block (a view; writing it changes the run)."""
+    def weights(self, projection: str, writable: bool = True) -> np.ndarray:
+        """The live ``(pre, post)`` weight block (a view; writing it changes the run;
+        ``writable=False``: a read-only view)."""
         self._proj(projection)
+        if not writable:
+            return _read_only(self.built.weight_block(projection))
+        self._stale = True
         return self.built.weight_block(projection)
 
     def synapses(self, projection: str) -> np.ndarray:

@@ -325,6 +325,46 @@ def anchoring_for(connectome_config: Any, protocol: Protocol | None, real: bool 
     return dataclasses.replace(cfg, anchoring=anchoring)
 
 
+#: ``place.n_cells: auto``: place cells per metre of the reachable space's outline and per
+#: square metre of its area, and the margin over them (measured on the worlds suite, see
+#: docs/experiment.md: at most 6.5 PC0 per metre of outline but 10 round pillars, and 2.8
+#: PC1 per square metre)
+POOL_PER_M, POOL_PER_M2, POOL_MARGIN = 8.0, 3.0, 1.5
+
+
+def pool_for(maze: Any) -> tuple[int, float, float]:
+    """``(place cells, area m², outline m)``: the pool ``place.n_cells: auto`` gives a run
+    in ``maze``: max(the paper's 500, POOL_MARGIN x (POOL_PER_M x outline + POOL_PER_M2 x
+    area)), from the reachable free space (the robot's centre, 5 cm cells) and its outline
+    (its cells next to a wall), rounded up to a multiple of 100."""
+    from scipy import ndimage
+
+    from gridbot.connectome.sections import PAPER_POOL
+
+    res = 0.05
+    free = maze.free_space_mask(res, 0.0).mask
+    area = float(free.sum()) * res * res
+    outline = float((free & ~ndimage.binary_erosion(free, border_value=0)).sum()) * res
+    need = POOL_MARGIN * (POOL_PER_M * outline + POOL_PER_M2 * area)
+    return max(PAPER_POOL, int(math.ceil(need / 100.0)) * 100), area, outline
+
+
+def place_cells_for(connectome_config: Any, maze: Any):
+    """``connectome_config`` (None: the default) with ``place.n_cells: auto`` resolved for
+    ``maze`` (:func:`pool_for`); a pool of the paper's 500 stays ``auto`` (None stays
+    None), so the default maze's run is the paper's network as it was."""
+    from gridbot.connectome.config import ConnectomeConfig
+    from gridbot.connectome.sections import PAPER_POOL
+
+    cfg = connectome_config if connectome_config is not None else ConnectomeConfig()
+    if cfg.place.n_cells != "auto" or maze is None:
+        return connectome_config
+    n = pool_for(maze)[0]
+    if n == PAPER_POOL:
+        return connectome_config
+    return dataclasses.replace(cfg, place=dataclasses.replace(cfg.place, n_cells=n))
+
+
 def depth_noise_for(protocol: Protocol):
     """The world's camera noise model for ``protocol`` (None: the exact scan)."""
     from gridbot.world.depth_noise import model

@@ -202,7 +202,7 @@ def prepare(
     :func:`~gridbot.experiment.loop.replay.run_open_loop` but ``out``. ``config``:
     ``(ConnectomeConfig, its dict)`` from ``--config``, or None."""
     from gridbot.experiment.loop.replay import resample
-    from gridbot.experiment.protocol import anchoring_for
+    from gridbot.experiment.protocol import anchoring_for, place_cells_for
     from gridbot.export.bag import read_bag
     from gridbot.export.frames import compose, inverse
     from gridbot.world import Maze, Pose
@@ -247,8 +247,12 @@ def prepare(
             start=Pose(*start_pose),
             source=f"{bag.path}: {map_topic}",
         )
+        pool_from = "--config" if cfg.place.n_cells != "auto" else "the bag's map"
+        cfg = place_cells_for(cfg, maze)  # place.n_cells: auto, from the bag's map
     else:
         maze = _box_world(streams.reference[:, :2], start_pose)
+        pool_from = (f"assumed (no map in the bag): the paper's {cfg.place.pool}"
+                     if cfg.place.n_cells == "auto" else "--config")  # fmt: skip
     off = cfg.sensory.wrap_offsets(np.rint(angles))  # as the encoder bins them
     in_fov = (off >= cfg.sensory.offset_min) & (off <= cfg.sensory.offset_max)
     source = {
@@ -273,6 +277,8 @@ def prepare(
         "t0_ns": int(streams.t0_ns),
         "colours": "intensities" if colour_intensities else "none",
         "world": maze.name,
+        "place_cells": cfg.place.pool,
+        "place_cells_from": pool_from,
     }
     return {
         "streams": streams,
@@ -314,6 +320,11 @@ def main(args: argparse.Namespace) -> int:
     else:
         out = folders.new_run_folder(args.seed, prefix="bag-seed")
         folders.point_latest(out)
+    if plan["source"]["place_cells_from"].startswith("assumed"):
+        print(
+            f"gridbot map: place.n_cells: auto: {plan['source']['place_cells_from']} place "
+            f"cells; give connectome.place.n_cells in --config for a larger world"
+        )
     rep = run_open_loop(out=out, seed=args.seed, figures=not args.no_figures, **plan)
     line = f"done: {rep['pc0']} PC0 + {rep['pc1']} PC1, path coverage {rep['path_coverage']:.2f}"
     if rep["scored_against_map"]:

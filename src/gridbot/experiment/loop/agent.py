@@ -23,7 +23,14 @@ import numpy as np
 
 from gridbot.connectome import Activity, Brain, Connectome
 from gridbot.experiment.decision import Decision, Strategy
-from gridbot.experiment.protocol import Protocol, Stage, anchoring_for, depth_noise_for, scan_for
+from gridbot.experiment.protocol import (
+    Protocol,
+    Stage,
+    anchoring_for,
+    depth_noise_for,
+    place_cells_for,
+    scan_for,
+)
 from gridbot.seeding import derive_int
 
 
@@ -37,6 +44,7 @@ class Agent:
         self.maze = maze
         self.protocol = protocol
         connectome_config = anchoring_for(connectome_config, protocol)  # auto: by odometry
+        connectome_config = place_cells_for(connectome_config, maze)  # auto: by the world
         fov = (connectome_config or ConnectomeConfig()).sensory.fov_deg
         scan = scan_for(fov, protocol.camera_hz)  # first: a field of view it cannot produce
         self.conn = Connectome(connectome_config)

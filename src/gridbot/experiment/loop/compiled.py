@@ -150,7 +150,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_m, n
             return
         if timing:
             t0 = _lap(clk, tbuf, tm, 2, t0)
-        activity(bb, bi, near_left, near_right, act)
+        activity(bb, ib, im, bi, near_left, near_right, act)
         h = spike_heading_deg(bb, bi) if (not st[S_INIT] and kind != KIND_EXPLORE) else 0.0
         sdc = bb[s_spk + sdc0 : s_spk + sdc0 + n_sdc]
         bc = bb[s_spk + bc0 : s_spk + bc0 + n_bc]
@@ -304,6 +304,9 @@ class CompiledRobot:
 
     def robot(self) -> tuple:
         w, b = self.world, self.brain
+        sim = self.run.agent.brain.sim
+        if sim._stale:  # voltages or weights written from Python since the last chunk
+            sim.sync()
         return ((*w.args(), *w.camera()), b.args(),
                 (self.params, self.state, self.strategy.rng, self.clear, self.scratch,
                  self.act, self.vw),

@@ -9,6 +9,7 @@ module sits below ``run.py``, which calls it).
 
 from __future__ import annotations
 
+import sys
 import time
 from typing import Any
 
@@ -50,6 +51,7 @@ def execute_runs(
             r.wall_seconds = w + time.perf_counter() - t_wall
 
     compiled = [r._compiled() for r in runs] if proto.loop == "compiled" else None
+    warned: set[int] = set()  # the runs whose pool of place cells ran out (said once)
     stop_after = r0.stop_after_ticks
     try:
         while r0.tick < r0.total_ticks:
@@ -74,9 +76,11 @@ def execute_runs(
                 if tick % every_w == 0:
                     for r in runs:
                         r.recording.snapshot_weights(r.agent.brain, tick)
-                if bar is not None and tick % every_p == 0:
-                    clock()
-                    bar.update(stage)
+                if tick % every_p == 0:
+                    _warn_full_pools(runs, warned, bar)
+                    if bar is not None:
+                        clock()
+                        bar.update(stage)
                 if tick % every_ck == 0:
                     clock()
                     for r in runs:
@@ -93,6 +97,24 @@ def execute_runs(
             bar.update(r0.stage_at(max(r0.tick - 1, 0))[1])
             bar.close()
     return [r._finish(status, report) for r in runs]
+
+
+def _warn_full_pools(runs: list[Any], warned: set[int], bar: Any) -> None:
+    """Say once per run, while it runs, that its pool of place cells ran out: a relay
+    fired with no free PC left, so that place went unlearned."""
+    for i, r in enumerate(runs):
+        n = r.agent.brain.recruitment.exhausted
+        if n and i not in warned:
+            warned.add(i)
+            pool = r.agent.conn.config.place.pool
+            msg = (f"gridbot run: warning: {r.out}: all {pool} place cells are recruited "
+                   f"(t = {r.tick * r.dt:.0f} s); places from now on go unlearned "
+                   f"(pc_out_of_cells_events in the report); give a larger "
+                   f"connectome.place.n_cells")  # fmt: skip
+            if bar is not None:
+                bar.bar.write(msg, file=sys.stderr)
+            else:
+                print(msg, file=sys.stderr)
 
 
 class _Progress:

@@ -45,10 +45,12 @@ class Run:
         stop_after_ticks: int | None = None,
     ) -> None:
         from gridbot.connectome.config import ConnectomeConfig
-        from gridbot.experiment.protocol import anchoring_for
+        from gridbot.experiment.protocol import anchoring_for, place_cells_for
 
-        # anchoring.enabled: auto, resolved from the odometry (and recorded so)
+        # anchoring.enabled: auto, resolved from the odometry, and place.n_cells: auto, from
+        # the world (and recorded so)
         connectome_config = anchoring_for(connectome_config, protocol)
+        connectome_config = place_cells_for(connectome_config, maze)
         self.out = Path(out_dir)
         self.maze = maze
         self.protocol = protocol

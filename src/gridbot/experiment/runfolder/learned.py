@@ -60,11 +60,12 @@ class LearnedNetwork:
         """Per PC: -1 free, 0 PC0, 1 PC1."""
         return self.brain.pc_types
 
-    def place_cells_at(self, points: np.ndarray) -> np.ndarray:
-        """``(k, n_pc)`` bool: which PCs fire at each point (learned GC -> PC weights)."""
+    def place_cells_at(self, points: np.ndarray, cells=None) -> np.ndarray:
+        """``(k, n_pc)`` bool: which PCs fire at each point (learned GC -> PC weights);
+        ``(k, len(cells))`` for the PCs ``cells`` only."""
         from gridbot.connectome import decode
 
-        return decode.pc_firing(self.brain.conn, self.brain.sim, points)
+        return decode.pc_firing(self.brain.conn, self.brain.sim, points, cells)
 
     def border_cells_at(self, points: np.ndarray) -> np.ndarray:
         """``(k, n_bc)`` bool: the BCs recalled at each point, vision off (PC -> BC)."""
@@ -93,7 +94,7 @@ class LearnedNetwork:
         types = self.pc_types
         cells = np.flatnonzero(types >= 0)
         gx, gy = np.meshgrid(fs.xs, fs.ys)
-        fire = self.place_cells_at(np.stack([gx[fs.mask], gy[fs.mask]], axis=1))[:, cells]
+        fire = self.place_cells_at(np.stack([gx[fs.mask], gy[fs.mask]], axis=1), cells)
         centres, radii = field_blobs(fs, fire)
         recruit = np.full(types.size, -1, np.int64)
         for t, pc, _ in self.brain.recruitment.events:  # analysis only, once per call

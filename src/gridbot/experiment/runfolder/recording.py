@@ -76,6 +76,6 @@ class RunRecording:
     def snapshot_weights(self, brain: Any, tick: int) -> None:
         """Store the weights of every plastic projection as of ``tick``."""
         for name in brain.plastic_projections():
-            W = brain.sim.weights(name)
+            W = brain.sim.weights(name, writable=False)
             self.rec.snapshot(f"{LAYOUT['weights']}/{name}@{tick}", W.astype(np.float32),
                               tick=tick)  # fmt: skip
