@@ -6,6 +6,8 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -29,6 +31,15 @@ def test_worlds_are_reproducible_and_load(tmp_path):
     assert len(Maze.from_yaml(tmp_path / "plus.yaml").walls) >= 4
     with pytest.raises(WorldError, match="office.yaml: walls: the world is 8.40 m x 6.40 m"):
         Maze.from_yaml(tmp_path / "office.yaml")
+    # the worlds past 7 m (issue: worlds to 30 m): refused today, in the world's terms,
+    # and whole with a larger max_extent (their reachable space is one component)
+    for name, (w, h) in (("shop_floor", (14.6, 9.2)), ("warehouse", (29.6, 22.5))):
+        with pytest.raises(WorldError, match=f"{name}.yaml: .*larger than max_extent"):
+            Maze.from_yaml(tmp_path / f"{name}.yaml")
+        big = Maze.from_yaml(tmp_path / f"{name}.yaml", max_extent=35.0)
+        xmin, ymin, xmax, ymax = big.bounds()
+        assert abs((xmax - xmin) - w) < 0.5 and abs((ymax - ymin) - h) < 0.5, name
+        assert big.is_free(np.array([[big.start.x, big.start.y]]))[0]
 
 
 def test_the_suite_spec_names_every_world_that_fits():

@@ -20,6 +20,14 @@ drawn from a fixed seed, so the files are reproducible; nothing here was tuned o
   a cabinet along one wall and a free-standing box.
 - ``dead_ends.yaml``: a 6.0 m x 5.0 m maze of 0.9 m corridors with four dead ends and one
   loop round a block.
+- ``shop_floor.yaml``: a ~15 m x 9.6 m shop floor (larger than 7 m: refused at load until
+  the place code's range grows): four 6 m shelf rows with 1.4 m aisles, three tables
+  turned by 10 degrees, a curved wall (the north-east corner rounded, 3 m radius); ragged
+  1-2-cell SLAM edges, unknown outside.
+- ``warehouse.yaml``: a ~30 m x 23 m warehouse: two blocks of four 11 m rack rows (1.2 m
+  deep, 2.8 m aisles) with a 3 m cross aisle and two columns in it, a staging area with
+  pallets and a 14 m loading bay (a 2.5 m recess in the north wall with dock bumpers);
+  ragged 1-2-cell SLAM edges, unknown outside.
 - ``heldout_l_room.yaml``, ``heldout_ring.yaml``: two worlds kept out of all tuning (an
   L-shaped room with two free-standing boxes rotated by 20 degrees; a ring corridor around
   a block with a side room behind a 0.9 m door), run only for the reported results.
@@ -225,6 +233,41 @@ def heldout_ring(seed: int = 32) -> np.ndarray:
     return _ragged(img, ring | room | door, rng, (1, 2))
 
 
+def shop_floor(seed: int = 41) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    img, x, y = _grid(9.6, 15.0)
+    x, y = x - 0.2, y - 0.2
+    inside = (x > 0) & (x < 14.6) & (y > 0) & (y < 9.2)
+    cx, cy, r = 14.6 - 3.0, 9.2 - 3.0, 3.0  # the curved wall: a corner rounded
+    inside &= ~((x > cx) & (y > cy) & ((x - cx) ** 2 + (y - cy) ** 2 > r * r))
+    for k in range(4):  # shelf rows, 6 m x 0.6 m, 1.4 m aisles
+        y0 = 1.2 + 2.0 * k
+        inside &= ~((x > 1.5) & (x < 7.5) & (y > y0) & (y < y0 + 0.6))
+    for bx, by in ((10.0, 2.0), (11.6, 4.4), (9.6, 6.6)):  # tables, turned by 10 degrees
+        u, v = _rot(x, y, bx, by, 10.0)
+        inside &= ~((np.abs(u - bx) < 0.6) & (np.abs(v - by) < 0.4))
+    return _ragged(img, inside, rng, (1, 2))
+
+
+def warehouse(seed: int = 42) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    img, x, y = _grid(23.0, 30.0)
+    x, y = x - 0.2, y - 0.2
+    inside = (x > 0) & (x < 29.6) & (y > 0) & (y < 20.0)
+    inside |= (x > 7.8) & (x < 21.8) & (y >= 20.0) & (y < 22.5)  # the loading bay
+    for k in range(4):  # rack rows, 1.2 m deep, 2.8 m aisles, in two blocks
+        y0 = 2.4 + 4.0 * k
+        for x0 in (1.5, 16.8):
+            inside &= ~((x > x0) & (x < x0 + 11.3) & (y > y0) & (y < y0 + 1.2))
+    for cy in (5.2, 13.2):  # columns in the cross aisle (12.8 .. 16.8 m)
+        inside &= ~((np.abs(x - 14.8) < 0.2) & (np.abs(y - cy) < 0.2))
+    for bx, by in ((5.0, 18.0), (9.5, 18.4), (20.0, 17.8), (24.5, 18.2)):  # pallets
+        inside &= ~((np.abs(x - bx) < 0.6) & (np.abs(y - by) < 0.5))
+    for bx in np.arange(9.3, 21.8, 3.0):  # dock bumpers along the bay's back wall
+        inside &= ~((np.abs(x - bx) < 0.15) & (y > 22.2))
+    return _ragged(img, inside, rng, (1, 2))
+
+
 def main(out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     return [
@@ -235,6 +278,8 @@ def main(out: Path) -> list[Path]:
         _write(out, "padded", padded()),
         _write(out, "rotated_room", rotated_room()),
         _write(out, "dead_ends", dead_ends()),
+        _write(out, "shop_floor", shop_floor()),
+        _write(out, "warehouse", warehouse()),
         _write(out, "heldout_l_room", heldout_l_room()),
         _write(out, "heldout_ring", heldout_ring()),
     ]

@@ -57,7 +57,7 @@ def test_resting_cells_are_skipped_and_the_result_is_the_same_as_updating_all():
     out = {b: _drive(s, 600, np.random.default_rng(3)) for b, s in sims.items()}
     a, b = sims["numba"].built, sims["numpy"].built
     np.testing.assert_array_equal(np.array(out["numba"]), np.array(out["numpy"]))
-    for name in ("v", "I", "W", "x", "exists"):
+    for name in ("v", "I", "W", "x", "exists", "hist", "refr"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     recruited = int(sims["numba"].synapses("cue_pc").any(axis=0).sum())
     assert 10 <= recruited < 40  # 24 relay spikes: the pool is far from full

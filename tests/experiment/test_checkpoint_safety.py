@@ -81,7 +81,8 @@ def test_crafted_checkpoints_are_refused(run_copy, craft, message):
     elif craft == "nan":
 
         def poison(m, f):
-            w = m["state"]["agent"]["brain"]["fields"]["sim"]["fields"]["W"]["__array__"]
+            node = m["state"]["agent"]["brain"]["fields"]["sim"]["fields"]["W"]
+            w = node["values"] if "__sparse__" in node else node["__array__"]  # v4: sparse
             f[f"a{w}"] = f[f"a{w}"].copy()
             f[f"a{w}"][0] = np.nan
 
@@ -106,3 +107,48 @@ def test_an_old_pickle_checkpoint_is_not_loaded(run_copy):
     (run_copy / "checkpoint.pkl").write_bytes(pickle.dumps(_Boom()))
     with pytest.raises(ValidationError, match="is a pickle"):
         Run.resume(run_copy, progress=False)
+
+
+def test_large_mostly_zero_arrays_are_stored_sparsely_and_read_back():
+    """A pool of place cells costs what it has learned on disk too: an array of at least
+    ``SPARSE_MIN`` entries, at most a quarter non-zero, is written as its non-zero
+    positions (and values); a sparse node whose positions fall outside its shape is
+    refused."""
+    rng = np.random.default_rng(0)
+    w = np.zeros((300, 10000))
+    w[rng.integers(0, 300, 500), rng.integers(0, 101, 500)] = rng.random(500)
+    exists = w != 0
+    dense_small = rng.random(100)
+    state = {"w": w, "exists": exists, "small": dense_small, "full": np.ones(1 << 16)}
+    arrays: list = []
+    skel = checkpoint._encode(state, arrays, {})
+    assert "__sparse__" in skel["w"] and "__sparse__" in skel["exists"]
+    assert "__array__" in skel["small"] and "__array__" in skel["full"]  # dense as before
+    assert "values" not in skel["exists"]  # a bool array needs its positions only
+    files = {f"a{i}": a for i, a in enumerate(arrays)}
+    back = checkpoint._decode(skel, files, {}, "f", "state")
+    for k, v in state.items():
+        np.testing.assert_array_equal(back[k], v)
+        assert back[k].dtype == v.dtype
+    assert sum(a.nbytes for a in arrays) < w.nbytes / 20
+    bad = dict(skel["w"], __sparse__=[300, 10])  # positions past the shape
+    with pytest.raises(ValidationError, match="positions out of range"):
+        checkpoint._decode(bad, files, {}, "f", "state")
+
+
+def test_a_version_3_checkpoint_is_still_read(run_copy, monkeypatch):
+    """Version 3 wrote every array dense; this Gridbot reads it to the same state."""
+    state = checkpoint.read(run_copy)
+    with monkeypatch.context() as m:  # a version-3 writer: never sparse
+        m.setattr(checkpoint, "SPARSE_MIN", 1 << 62)
+        m.setattr(checkpoint, "VERSION", 3)
+        checkpoint.write(run_copy, state, name="v3.npz")
+    with np.load(run_copy / "v3.npz") as z:
+        assert json.loads(bytes(z["meta"]).decode())["version"] == 3
+        assert "__sparse__" not in bytes(z["meta"]).decode()
+    old = checkpoint.read(run_copy, name="v3.npz")
+    a, b = [], []
+    assert checkpoint._encode(old, a, checkpoint._classes()) == checkpoint._encode(
+        state, b, checkpoint._classes())  # fmt: skip
+    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert "__sparse__" in json.dumps(checkpoint._encode(state, [], checkpoint._classes()))

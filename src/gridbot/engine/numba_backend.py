@@ -189,9 +189,14 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                         fb[ci + i] -= fb[o_c + i]
         spk = bb[o_spk + off : o_spk + off + hi]
         spl = o_hlst + now * N + off  # this tick's spike list of the population
+        hb = o_hist + now * N + off  # its history row: clear the spikes of tick - R
+        for u in range(ib[o_hcnt + now * P + p]):
+            bb[hb + ib[spl + u]] = False
         n_spk = _lif(fb[off : off + hi], ib[off : off + hi], fb[ci : ci + hi], spk,
                      k, r, thr, subtract, leak, refractory, ib[spl : spl + hi])  # fmt: skip
         ib[o_hcnt + now * P + p] = n_spk
+        for u in range(n_spk):  # (4) this tick's spikes into the history, as they come
+            bb[hb + ib[spl + u]] = True
         if rests:
             ib[o_awake + p] = _last_busy(fb, ib, bb, off, ci, o_spk + off, hi)
         # zero-delay channels of this population
@@ -223,9 +228,8 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
             woff, sz = im[lrow + 1], im[lrow + 2] * im[lrow + 3]
             for e in range(sz):
                 fb[woff + e] *= f
-    # (4) this tick's spikes into the history
-    hrow = o_hist + (tick % R) * N
-    bb[hrow : hrow + N] = bb[o_spk : o_spk + N]
+    # (4) this tick's spikes are in the history already (per population, above: the row
+    # of tick - R loses that tick's spikes and gains this one's; O(spikes), not O(N))
     return -1
 
 

@@ -29,8 +29,14 @@ import numpy as np
 from gridbot.errors import ValidationError
 
 CHECKPOINT = "checkpoint.npz"
-#: 3: data only (npz + JSON), checked on load; 2 was a pickle (no longer read)
-VERSION = 3
+#: 4: large, mostly-zero arrays stored sparsely (a pool of place cells costs what it has
+#: learned, on disk too); 3: data only (npz + JSON), checked on load, still read; 2 was a
+#: pickle (no longer read)
+VERSION = 4
+READS = (3, 4)
+#: an array of at least this many entries with at most a quarter of them non-zero is
+#: written as its non-zero positions (and values)
+SPARSE_MIN = 1 << 16
 _SAFE_DTYPES = {np.dtype(t) for t in ("bool", "uint8", "int32", "int64", "float32", "float64")}
 #: key paths whose arrays hold readings that may be NaN or inf
 _NONFINITE_OK = ("frame",)
@@ -58,6 +64,17 @@ def _encode(obj: Any, arrays: list, classes: dict) -> Any:
     if obj is None or isinstance(obj, bool | int | float | str):
         return obj
     if isinstance(obj, np.ndarray):
+        if obj.size >= SPARSE_MIN and obj.dtype.kind in "bif":
+            flat = np.ravel(obj)
+            idx = np.flatnonzero(flat)
+            if 4 * idx.size <= flat.size:
+                node = {"__sparse__": [int(n) for n in obj.shape], "dtype": str(obj.dtype)}
+                arrays.append(idx.astype(np.int64))
+                node["index"] = len(arrays) - 1
+                if obj.dtype != np.bool_:
+                    arrays.append(np.ascontiguousarray(flat[idx]))
+                    node["values"] = len(arrays) - 1
+                return node
         arrays.append(np.ascontiguousarray(obj))
         return {"__array__": len(arrays) - 1}
     if isinstance(obj, np.generic):
@@ -96,6 +113,8 @@ def _decode(obj: Any, arrays: dict, classes: dict, where: str, path: str) -> Any
         if a.dtype.kind == "f" and not readings and not np.isfinite(a).all():
             raise ValidationError(f"{where}: array at {path} holds NaN or infinite values")
         return a
+    if "__sparse__" in obj:
+        return _decode_sparse(obj, arrays, where, path)
     if "__tuple__" in obj:
         return tuple(_decode(v, arrays, classes, where, f"{path}[{i}]")
                      for i, v in enumerate(obj["__tuple__"]))  # fmt: skip
@@ -123,6 +142,31 @@ def _decode(obj: Any, arrays: dict, classes: dict, where: str, path: str) -> Any
     if any(k.startswith("__") for k in obj):
         raise ValidationError(f"{where}: unknown tag at {path}: {sorted(obj)}")
     return {k: _decode(v, arrays, classes, where, f"{path}.{k}") for k, v in obj.items()}
+
+
+def _decode_sparse(obj: dict, arrays: dict, where: str, path: str) -> np.ndarray:
+    """A sparsely stored array (``_encode``), checked like a dense one."""
+    shape, dtype = obj.get("__sparse__"), obj.get("dtype")
+    if (not isinstance(shape, list) or not all(isinstance(n, int) and n >= 0 for n in shape)
+            or dtype not in {str(t) for t in _SAFE_DTYPES}):  # fmt: skip
+        raise ValidationError(f"{where}: sparse array at {path}: bad shape or dtype")
+    size = int(np.prod(shape, dtype=np.int64))
+    idx = _decode({"__array__": obj.get("index")}, arrays, {}, where, path)
+    if (
+        idx.dtype != np.int64
+        or idx.ndim != 1
+        or (idx.size and (idx.min() < 0 or idx.max() >= size))
+    ):
+        raise ValidationError(f"{where}: sparse array at {path}: positions out of range")
+    out = np.zeros(size, np.dtype(dtype))
+    if out.dtype == np.bool_:
+        out[idx] = True
+    else:
+        vals = _decode({"__array__": obj.get("values")}, arrays, {}, where, path)
+        if vals.shape != idx.shape or vals.dtype != out.dtype:
+            raise ValidationError(f"{where}: sparse array at {path}: values do not match")
+        out[idx] = vals
+    return out.reshape(shape)
 
 
 def write(out: Path, state: dict[str, Any], name: str = CHECKPOINT) -> Path:
@@ -159,11 +203,11 @@ def read(out: Path, what: str = "--resume", name: str = CHECKPOINT) -> dict[str,
         meta = json.loads(bytes(files.pop("meta")).decode())
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError) as exc:
         raise ValidationError(f"{path}: not a readable Gridbot checkpoint ({exc})") from None
-    if not isinstance(meta, dict) or meta.get("version") != VERSION:
+    if not isinstance(meta, dict) or meta.get("version") not in READS:
         version = meta.get("version") if isinstance(meta, dict) else None
         raise ValidationError(
             f"{path}: checkpoint version {version} is not supported by this Gridbot (it "
-            f"reads version {VERSION}); re-run with the version that wrote it"
+            f"reads versions {list(READS)}); re-run with the version that wrote it"
         )
     if meta.get("config_sha256") != config_hash(out):
         raise ValidationError(
