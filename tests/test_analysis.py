@@ -101,3 +101,20 @@ def test_the_offline_compass_holds_a_drifting_heading(seeing_run, finished_run, 
         compass.replay(finished_run)
     with pytest.raises(ValidationError, match="CompassConfig.front"):
         compass.CompassConfig(front="hough")
+
+
+def test_the_range_check_finds_todays_aliases_and_a_gate_that_removes_them():
+    """``gridbot analyse range``: in an open 15 m square every PC of today's code fires
+    again 7 m away (its range is 7 m), a 35 m gate module on a 20 x 20 torus leaves none
+    firing more than 2 m away and cuts no field; the disc overlaps are the network's."""
+    from gridbot.analysis import place_range
+
+    tab = place_range.overlap_table(20)
+    assert tab[0, 0] == 5 and tab[1, 0] == tab[0, 19] == tab[1, 1] == 2 and tab[2, 0] == 1
+    assert tab[3, 0] == 0 and tab[10, 10] == 0
+    rows = place_range.evaluate(15.0, 12, seed=3, res=0.1)
+    for kind in ("PC0", "PC1"):
+        today, gated = (next(r for r in rows if r["type"] == kind and key in r["candidate"])
+                        for key in ("no gate", "20 x 20"))  # fmt: skip
+        assert today["aliased"] == 1.0 and 6.0 < today["farthest_m"] < 21.3
+        assert gated["aliased"] == 0.0 and gated["field_cut"] == 0.0

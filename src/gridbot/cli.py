@@ -45,6 +45,10 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
         "place-field size and uniqueness of GC -> PC readouts",
     ),
     ("analyse", "table"): ("gridbot.analysis.table", "one markdown table of finished runs"),
+    ("analyse", "range"): (
+        "gridbot.analysis.place_range",
+        "how far from its learning point a place cell fires (the code's range), offline",
+    ),
     ("analyse", "compass"): (
         "gridbot.analysis.compass",
         "an offline heading compass on a run's recorded scans (not the network)",
