@@ -20,8 +20,9 @@ drawn from a fixed seed, so the files are reproducible; nothing here was tuned o
   a cabinet along one wall and a free-standing box.
 - ``dead_ends.yaml``: a 6.0 m x 5.0 m maze of 0.9 m corridors with four dead ends and one
   loop round a block.
-- ``shop_floor.yaml``: a ~15 m x 9.6 m shop floor (larger than 7 m: refused at load until
-  the place code's range grows): four 6 m shelf rows with 1.4 m aisles, three tables
+- ``shop_floor.yaml``: a ~15 m x 9.6 m shop floor (larger than 7 m: ``Maze.from_yaml``
+  refuses it without ``max_extent``; ``gridbot run`` takes it, within the place code's
+  35 m): four 6 m shelf rows with 1.4 m aisles, three tables
   turned by 10 degrees, a curved wall (the north-east corner rounded, 3 m radius); ragged
   1-2-cell SLAM edges, unknown outside.
 - ``warehouse.yaml``: a ~30 m x 23 m warehouse: two blocks of four 11 m rack rows (1.2 m

@@ -7,9 +7,14 @@ from gridbot.errors import ConfigTypeError, ValidationError
 def test_defaults_are_the_documented_sizes():
     cfg = ConnectomeConfig()
     assert cfg.head_direction.n_cells == 360
-    assert cfg.grid.spacings == (0.25, 0.7, 1.0, 7.0) and cfg.grid.n_side == 10
-    assert cfg.place.layer_weights == (0.0, 0.2, 0.2, 0.6)
-    assert cfg.pc_layer_weights == pytest.approx((0.0, 0.2, 0.2, 0.6))
+    assert cfg.grid.spacings == (0.25, 0.7, 1.0, 7.0, 35.0)
+    assert cfg.grid.sides == (10, 10, 10, 10, 20)  # the 35 m gate module: 1.75 m cells
+    assert cfg.place.layer_weights == (0.0, 0.2, 0.2, 0.6, 0.0) and cfg.place.gate_layer == 4
+    assert cfg.pc_layer_weights == pytest.approx((0.0, 0.2, 0.2, 0.6, 0.0))
+    # a config with its own spacings gets one 10 x 10 torus each, no gate, the old weights
+    own = ConnectomeConfig.from_dict({"grid": {"spacings": [0.25, 0.7, 1.0, 7.0]}})
+    assert own.grid.sides == (10,) * 4 and own.place.gate_layer is None
+    assert own.place.layer_weights == (0.0, 0.2, 0.2, 0.6)
     assert cfg.place.n_cells == "auto" and cfg.place.pool == 500  # the paper's, without a world
     assert cfg.border.n_directions == 36
 

@@ -53,10 +53,11 @@ def test_200_m_path_integration(brain, drive):
 
 def test_code_is_unique_over_the_stated_range(conn):
     R = conn.unique_range()
-    assert R >= 6.5  # the default maze is 6 m x 5 m
+    assert R >= 30.0  # worlds up to 30 m (the gate module: 35 m)
     x = np.arange(-R / 2 + 0.02, R / 2 - 0.02, 0.001)  # the code is periodic in R
-    cells = np.stack([np.floor(x / w + 0.5).astype(int) % conn.n_side for w in conn.gc_width], 1)
-    code = cells @ conn.n_side ** np.arange(len(conn.gc_width))
+    cells = np.stack([np.floor(x / w + 0.5).astype(int) % n
+                      for w, n in zip(conn.gc_width, conn.n_sides, strict=True)], 1)  # fmt: skip
+    code = cells @ np.cumprod(np.r_[1, conn.n_sides[:-1]])
     order = np.argsort(code, kind="stable")
     sc, sx = code[order], x[order]
     starts = np.flatnonzero(np.r_[True, sc[1:] != sc[:-1]])
@@ -66,8 +67,8 @@ def test_code_is_unique_over_the_stated_range(conn):
         assert np.all(np.diff(xs) < 0.0015), f"code {sc[a]} occurs in two places"
         assert xs[-1] - xs[0] <= conn.gc_width[0] + 1e-9
     # and the decoder inverts it: phases of a position -> the position
-    for p in (-3.3, -1.234, 0.0, 2.5, 3.4):
-        ph = np.array([[p / w, p / w] for w in conn.gc_width]) % conn.n_side
+    for p in (-16.9, -8.2, -3.3, -1.234, 0.0, 2.5, 3.4, 11.7, 17.2):
+        ph = np.array([[p / w, p / w] for w in conn.gc_width]) % conn.n_sides[:, None]
         assert np.allclose(decode.combine_phases(conn, ph), [p, p], atol=1e-9)
 
 
@@ -93,7 +94,7 @@ def test_decode_window_follows_decode_centre(brain, drive):
     from gridbot.errors import ValidationError
 
     with pytest.raises(ValidationError, match="outside the decoding window"):
-        brain.reset(heading_deg=0.0, position=(0.0, 0.3), decode_centre=(0.0, 9.0))
+        brain.reset(heading_deg=0.0, position=(0.0, 0.3), decode_centre=(0.0, 20.0))
 
 
 def test_zero_mean_speed_noise_does_not_drift(brain, drive):
@@ -158,3 +159,49 @@ def test_a_tracked_decode_reads_the_path_unwrapped(brain, drive):
     assert abs(ends[True][0] - truth) <= conn.gc_width[0]
     assert abs(ends[False][0] - (truth - conn.unique_range())) <= conn.gc_width[0]
     assert brain.centre == (float(ends[True][0]), float(ends[True][1]))
+
+
+def test_a_module_on_its_own_torus_size_decodes_over_35_m():
+    """``grid.n_side`` per module: a 35 m module on a 20 x 20 torus (1.75 m cells) beside
+    the four 10 x 10 ones widens the decoder's unique range to 35 m; the phases of a
+    position decode to it anywhere in that range, and a closed path integrates on every
+    module (each bump an intact disc on its own torus)."""
+    from gridbot.connectome import ConnectomeConfig
+
+    cfg = ConnectomeConfig.from_dict({
+        "grid": {"spacings": [0.25, 0.7, 1.0, 7.0, 35.0], "n_side": [10, 10, 10, 10, 20]},
+        "place": {"layer_weights": [0.0, 0.2, 0.2, 0.6, 0.0]},
+    })  # fmt: skip
+    conn = Connectome(cfg)
+    assert conn.n_sides.tolist() == [10, 10, 10, 10, 20]
+    assert conn.unique_range() == pytest.approx(35.0) and conn.gc_width[-1] == 1.75
+    assert conn.network.populations["gc4"].size == 400
+    for p in (-17.2, -9.01, -3.3, 0.0, 6.99, 13.4, 17.3):
+        ph = np.array([[p / w, p / w] for w in conn.gc_width]) % conn.n_sides[:, None]
+        assert np.allclose(decode.combine_phases(conn, ph), [p, p], atol=1e-9), p
+    brain = Brain(conn)
+    brain.reset(heading_deg=0.0, position=(1.0, 1.0))
+    vs, ws = segments_odometry([(0.0, 3.0), (90.0, 2.0)], dt=cfg.dt, v=0.25,
+                               turn_deg_per_tick=0.5)  # fmt: skip
+    truth = integrate((1.0, 1.0, 0.0), vs, ws, dt=cfg.dt)
+    for v, w in zip(vs, ws, strict=True):
+        brain.step(
+            np.full(len(brain.encoder.ray_angles_deg), np.nan),
+            np.full(len(brain.encoder.ray_angles_deg), -1),
+            (v, w),
+            np.zeros(8),
+            0.0,
+        )
+    assert np.hypot(*(brain.position() - truth[-1, :2])) <= conn.gc_width[0]
+    for name in conn.gc_layers:
+        assert brain.spikes(name).sum() == len(conn.disc)
+
+
+def test_a_torus_side_per_module_must_match_the_spacings():
+    from gridbot.connectome import ConnectomeConfig
+    from gridbot.errors import ValidationError
+
+    with pytest.raises(ValidationError, match=r"GridConfig.n_side: 2 torus sides for 5 spacings"):
+        ConnectomeConfig.from_dict({"grid": {"n_side": [10, 20]}})
+    with pytest.raises(ValidationError, match=r"GridConfig.n_side: must be >= 3"):
+        ConnectomeConfig.from_dict({"grid": {"n_side": [10, 10, 2, 10]}})

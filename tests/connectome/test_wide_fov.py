@@ -18,8 +18,11 @@ from gridbot.errors import ValidationError
 #: product with the tonic cell (no n x n matrix), the token no input port, and the engine's
 #: tables gained each projection's reach and each population's awake bound. The default
 #: run's recording stayed the same, every population's spikes and every other dataset
-#: (quick and full protocol, seed 1: docs/performance.md).
-DEFAULT_NETWORK_SHA256 = "f67eae0a3d79395dcfd79ec39d3e9d54d25f5b52d6df0393bf25beb56008ac37"
+#: (quick and full protocol, seed 1: docs/performance.md). Changed again when the 35 m
+#: gate module became the default (a place code unique over 35 m: a 20 x 20 GC module,
+#: the veto cells): in the default maze every population of before spikes as before
+#: (docs/results.md, *Worlds up to 30 m*).
+DEFAULT_NETWORK_SHA256 = "64b03861a52b291d4769d29135627697057baaaf44292229c399cda177e238b7"
 
 
 def network_digest(conn: Connectome) -> str:
@@ -39,7 +42,7 @@ def network_digest(conn: Connectome) -> str:
 
 def test_the_default_connectome_is_unchanged():
     conn = Connectome()
-    assert sum(p.size for p in conn.network.populations.values()) == 2552
+    assert sum(p.size for p in conn.network.populations.values()) == 3457  # 2552 + the gate
     assert conn.config.sensory.n_offsets == 59 and not conn.config.sensory.full_circle
     assert network_digest(conn) == DEFAULT_NETWORK_SHA256
 

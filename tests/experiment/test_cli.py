@@ -6,6 +6,7 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -219,15 +220,34 @@ def test_resume_prints_the_done_line(tmp_path, capsys):
 
 
 def test_a_world_larger_than_the_grid_code_is_refused_before_anything_is_made(tmp_path, capsys):
-    """The office of worlds/ (8.4 m) is beyond the default place code's 7 m: refused, with
-    the settings that give the range; nothing written. A coarser module of weight 0 makes
-    the decoder's range 35 m but not the place fields': still refused, and the refusal
-    does not offer it."""
+    """A 36 m corridor is beyond the default place code's 35 m (the gate module): refused,
+    with the settings that give the range; nothing written. The office of worlds/ (8.4 m)
+    is within it, but not within the 7 m of the four modules without the gate: refused
+    there, and the refusal names them. A coarser module of weight 0 without the gate makes
+    the decoder's range 35 m but not the place fields'."""
+    from PIL import Image
+
     from gridbot.connectome import Connectome, ConnectomeConfig
 
-    office = Path(__file__).resolve().parents[2] / "worlds" / "office.yaml"
+    img = np.full((24, 364), 0, np.uint8)  # 0.1 m cells: a 36 m x 2 m corridor, walls round
+    img[2:-2, 2:-2] = 254
+    Image.fromarray(img).save(tmp_path / "long.pgm")
+    (tmp_path / "long.yaml").write_text(
+        "image: long.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
     out = tmp_path / "run"
-    assert main(["run", "--world", str(office), "--out", str(out), "--no-progress"]) == 2
+    assert main(["run", "--world", str(tmp_path / "long.yaml"), "--out", str(out),
+                 "--no-progress"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "larger than max_extent = 35.0 m" in err and "place fields repeat every 35 m" in err
+    assert "connectome.grid.spacings [0.25, 0.7, 1.0, 7.0, 35.0]" in err
+    assert not out.exists()
+    office = Path(__file__).resolve().parents[2] / "worlds" / "office.yaml"
+    four = tmp_path / "four.yaml"
+    four.write_text("connectome:\n  grid: {spacings: [0.25, 0.7, 1.0, 7.0]}\n")
+    assert main(["run", "--world", str(office), "--config", str(four), "--out", str(out),
+                 "--no-progress"]) == 2  # fmt: skip
     err = capsys.readouterr().err
     assert "the world is 8.40 m x 6.40 m, larger than max_extent = 7.0 m" in err
     assert "connectome.grid.spacings [0.25, 0.7, 1.0, 7.0]" in err and "35" not in err

@@ -64,12 +64,14 @@ def test_node_count_and_no_node_added_on_reading(read, data):
 def test_plastic_projections_hold_the_runs_learned_weights(read, data):
     plastic = data.brain.plastic_projections()
     assert "gc1_pc" in plastic and "pc_bc" in plastic
+    net = data.brain.conn.network
     for name in plastic:
         learned = data.weights(name)  # the last snapshot (float32), at the run's end
         assert data.weight_ticks(name)[-1] == data.n_ticks
         w = read.nodes[name].weight
         assert w.shape == learned.T.shape
-        np.testing.assert_array_equal(w.T.astype(np.float32), learned)
+        sign = -1.0 if net.projections[name].sign == "inh" else 1.0  # the gate's veto synapses
+        np.testing.assert_array_equal(w.T.astype(np.float32), sign * learned)
     assert np.count_nonzero(read.nodes["gc1_pc"].weight) > 0  # something was learned
 
 
@@ -95,7 +97,9 @@ def test_what_nir_cannot_express_is_listed_with_counts(read, data):
     left = json.loads(read.metadata["left_out"])
     counts = json.loads(read.metadata["left_out_counts"])
     mult = [x["name"] for x in left if x["kind"] == "Multiply"]
-    assert sorted(mult) == sorted(conn.network.multiplies) and len(mult) == 37  # + token_hold
+    assert (
+        sorted(mult) == sorted(conn.network.multiplies) and len(mult) == 44
+    )  # + token_hold, the gate
     assert counts["Multiply"] == len(conn.network.multiplies)
     assert counts["Multiply trees"] == synapse_counts(conn, data.brain.sim)["total_trees"]
     assert counts["STDP"] == len(data.brain.plastic_projections())
@@ -114,5 +118,5 @@ def test_the_default_connectome_builds_without_a_run():
     kinds = {}
     for node in g.nodes.values():
         kinds[type(node).__name__] = kinds.get(type(node).__name__, 0) + 1
-    assert kinds["LIF"] + kinds["IF"] == len(net.populations) == 34
+    assert kinds["LIF"] + kinds["IF"] == len(net.populations) == 37  # + gc4, veto, calm
     assert kinds["Linear"] == len(net.projections)

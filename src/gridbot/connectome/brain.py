@@ -165,13 +165,13 @@ class Brain:
             inputs["hd_fine"] = (r > o).astype(float)
         delta = conn.config.odometry.distance_per_spike
         sim.voltage("speed")[:] = (0.5 * delta, (0.5 - HYSTERESIS) * delta)
-        n = conn.n_side
         inputs |= {"hdc": np.zeros(conn.hdc_deg.size)}
         inputs["hdc"][c % conn.hdc_deg.size] = 1.0
         if token >= 0:  # its self-hold (d1) lights it on the calibration tick
             sim.set_previous_spikes("token", [token])
         vx, vy = sim.voltage("gc_vx"), sim.voltage("gc_vy")
         for k, name in enumerate(conn.gc_layers):
+            n = int(conn.n_sides[k])
             phase = np.array([x, y]) / conn.gc_width[k]
             cell = np.floor(phase + 0.5).astype(np.int64)
             res = phase - cell

@@ -80,7 +80,7 @@ class CompiledBrain:
         for a, c in zip(conn.gc_layers, conn.gc_layers[1:], strict=False):  # one block
             if sl[c].start != sl[a].stop:
                 raise ValueError("CompiledBrain: the GC layers must be contiguous")
-        bi[BI_N_SIDE] = conn.n_side
+        bi[BI_N_SIDE] = int(conn.n_sides[0])  # the first module's (each: gc_sides)
         bi[BI_GC_VX], bi[BI_GC_VY] = sl["gc_vx"].start, sl["gc_vy"].start
         bi[BI_SPEED_V], bi[BI_ROT_V] = sl["speed"].start, sl["rot"].start
         bi[BI_N_BANDS], bi[BI_N_OFFSETS] = enc._n_bands, enc.n_offsets
@@ -98,6 +98,7 @@ class CompiledBrain:
         self.near_right = np.ascontiguousarray(conn.sbc_offsets_deg < 0)
         self.gc_width = np.asarray(conn.gc_width, float)
         self.gc_spacing = np.asarray(conn.gc_spacing, float)
+        self.gc_sides = np.asarray(conn.n_sides, np.int64)
         self.stats = np.zeros(ST_SIZE)
         bf[BF_BAD] = BAD_FACTOR
         self.types = np.zeros(cfg.place.pool, np.int64)
@@ -146,13 +147,15 @@ class CompiledBrain:
         """The arguments of :func:`brain_step` (and the decoders)."""
         return (self.fb, self.ib, self.bb, self.im, self.fm, self.bi, self.bf, self.search,
                 self.in_fov, self.offset, self.stats, self.types, self.events, self.drive,
-                self.near_left, self.near_right, self.gc_width, self.gc_spacing, self.phases,
+                self.near_left, self.near_right, self.gc_width, self.gc_spacing,
+                self.gc_sides, self.phases,
                 self.xy, self.anchor)  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
 def brain_step(fb, ib, bb, im, fm, bi, bf, search, in_fov, offset, stats, types, events,
-               drive, near_left, near_right, gc_width, gc_spacing, phases, xy, anchor, scan,
+               drive, near_left, near_right, gc_width, gc_spacing, gc_sides, phases, xy, anchor,
+               scan,
                colour, odo_v, odo_w, recruit):  # fmt: skip  # pragma: no cover
     """One tick of ``Brain.step`` (``drive`` holds the decision drive); returns
     ``(v, omega, bad)``: the motor command and -1, or the first neuron whose input was
@@ -334,20 +337,23 @@ def heading_deg(fb, bb, bi):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def position(fb, bb, bi, bf, gc_width, gc_spacing, phases, xy):  # pragma: no cover
+def position(fb, bb, bi, bf, gc_width, gc_spacing, gc_sides, phases, xy):  # pragma: no cover
     """``decode.position`` into ``xy`` (NaN when a GC layer has no bump)."""
-    s, n = bi[BI_SPK], bi[BI_N_SIDE]
+    s = bi[BI_SPK]
     nl = bi[BI_N_GC_LAYERS]
     g0 = s + bi[BI_GC]
     vx, vy = bi[BI_GC_VX], bi[BI_GC_VY]
-    _phases(bb[g0 : g0 + nl * n * n], n, fb[vx : vx + 2 * nl], fb[vy : vy + 2 * nl],
+    cells = 0
+    for k in range(nl):
+        cells += gc_sides[k] * gc_sides[k]
+    _phases(bb[g0 : g0 + cells], gc_sides, fb[vx : vx + 2 * nl], fb[vy : vy + 2 * nl],
             bb[s + vx : s + vx + 2 * nl], bb[s + vy : s + vy + 2 * nl], bf[BF_TURN_K],
             phases)  # fmt: skip
     for k in range(nl):
         if np.isnan(phases[k, 0]) or np.isnan(phases[k, 1]):
             xy[0] = xy[1] = np.nan
             return
-    _combine(phases, n, gc_width, gc_spacing, bf[BF_UNIQUE], bf[BF_CX], bf[BF_CY], xy)
+    _combine(phases, gc_sides, gc_width, gc_spacing, bf[BF_UNIQUE], bf[BF_CX], bf[BF_CY], xy)
     h = heading_deg(fb, bb, bi) * (math.pi / 180.0)
     if np.isfinite(h):
         delta = bf[BF_DELTA]

@@ -81,6 +81,18 @@ class ConnectomeConfig:
                 f"(grid.spacings {list(self.grid.spacings)}); give one weight per layer, "
                 f"or null for equal weights"
             )
+        g = self.place.gate_layer
+        if g is not None:
+            if isinstance(g, bool) or not isinstance(g, int) or not 0 <= g < n:
+                raise ValidationError(
+                    f"PlaceConfig.gate_layer: {g!r} is not a GC module (grid.spacings has "
+                    f"{n}: 0 .. {n - 1}), or null for no gate"
+                )
+            if w is None or w[g] != 0:
+                raise ValidationError(
+                    f"PlaceConfig.gate_layer: module {g} counts in the place score "
+                    f"(place.layer_weights {None if w is None else list(w)}); give it weight 0"
+                )
 
     @property
     def pc_layer_weights(self) -> tuple[float, ...]:
@@ -116,6 +128,7 @@ class ConnectomeConfig:
             )
         data.pop("dt", None)  # written by earlier versions, always the fixed tick
         check_keys("ConnectomeConfig", data, list(_SECTIONS))
+        _own_spacings(data)
         kwargs: dict[str, Any] = {}
         for name, sec in _SECTIONS.items():
             if name not in data:
@@ -158,3 +171,20 @@ def read_connectome_section(path: str | PathLike) -> tuple[ConnectomeConfig, dic
     check_keys(f"--config {p}", data, ["connectome"])
     section = data.get("connectome") or {}
     return ConnectomeConfig.from_dict(section, where=f"--config {p}: connectome"), section
+
+
+#: the place score's weights of the four modules before the gate module (0.25 / 0.7 / 1.0 /
+#: 7 m): what a config with its own ``grid.spacings`` gets unless it says otherwise
+WEIGHTS_WITHOUT_GATE = (0.0, 0.2, 0.2, 0.6)
+
+
+def _own_spacings(data: dict[str, Any]) -> None:
+    """The gate module's defaults (a 20 x 20 torus, ``place.gate_layer`` 4, its weight 0)
+    belong to the default spacings: a config that gives its own ``grid.spacings`` gets, for
+    what it leaves unsaid, one 10 x 10 torus per module, no gate and the weights
+    ``WEIGHTS_WITHOUT_GATE`` (as before the gate existed)."""
+    grid, place = data.get("grid"), data.get("place", {})
+    if not isinstance(grid, dict) or "spacings" not in grid or not isinstance(place, dict):
+        return
+    data["grid"] = {"n_side": 10, **grid}
+    data["place"] = {"gate_layer": None, "layer_weights": list(WEIGHTS_WITHOUT_GATE), **place}

@@ -85,7 +85,9 @@ class Connectome:
         self.gc_width = np.array(cfg.grid.cell_widths)
         self.gc_spacing = np.array(cfg.grid.spacings)
         self._unique_range: float | None = None
-        self.n_side = cfg.grid.n_side
+        self.n_side = cfg.grid.n_side  # as configured: one number, or one per module
+        #: the torus side of each GC module (``grid.n_side`` per module)
+        self.n_sides = np.asarray(cfg.grid.sides, np.int64)
         self.disc = disc_offsets(cfg.grid.bump_radius)
         s = cfg.sensory
         self.sbc_offsets_deg = s.offsets_deg
@@ -119,11 +121,13 @@ class Connectome:
 
     def place_range(self) -> float:
         """Per-axis range (m) over which a place field is unique: the least common multiple
-        of the GC modules the place code reads (``place.layer_weights`` above 0). A module
-        of weight 0 widens the decoder's range, not the place fields': they repeat at this
-        range. No world may be larger."""
-        used = [s for s, w in zip(self.gc_spacing, self.config.pc_layer_weights, strict=True)
-                if w > 0]  # fmt: skip
+        of the GC modules the place code reads (``place.layer_weights`` above 0) and of its
+        gate module (``place.gate_layer``: 35 m by default). Another module of weight 0
+        widens the decoder's range, not the place fields': they repeat at this range. No
+        world may be larger."""
+        gate = self.config.place.gate_layer  # the gate module keeps the fields unique too
+        used = [s for k, (s, w) in enumerate(zip(self.gc_spacing, self.config.pc_layer_weights,
+                                                  strict=True)) if w > 0 or k == gate]  # fmt: skip
         return _lcm(used)
 
 

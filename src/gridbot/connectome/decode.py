@@ -70,7 +70,7 @@ def grid_phases(conn: Connectome, sim: Simulator) -> np.ndarray:
     spk = np.concatenate([sim.spikes(name) for name in conn.gc_layers])
     out = np.empty((len(conn.gc_layers), 2))
     vx, vy = sim.voltage("gc_vx", writable=False), sim.voltage("gc_vy", writable=False)
-    _phases(spk, conn.n_side, vx, vy,
+    _phases(spk, conn.n_sides, vx, vy,
             sim.spikes("gc_vx"), sim.spikes("gc_vy"), float(conn.config.grid.turn_inhibition),
             out)  # fmt: skip
     return out
@@ -81,21 +81,24 @@ def combine_phases(conn: Connectome, phases: np.ndarray, centre=(0.0, 0.0)) -> n
     candidate that best agrees with the coarser layers, searched over the unique range
     centred on ``centre``."""
     out = np.empty(2)
-    _combine(np.ascontiguousarray(phases, dtype=float), conn.n_side,
+    _combine(np.ascontiguousarray(phases, dtype=float), conn.n_sides,
              np.asarray(conn.gc_width, float), np.asarray(conn.gc_spacing, float),
              conn.unique_range(), float(centre[0]), float(centre[1]), out)  # fmt: skip
     return out
 
 
 @njit(cache=True, nogil=True)
-def _phases(spk, n, vx, vy, sx, sy, K, out):  # pragma: no cover
-    nn = n * n
+def _phases(spk, sides, vx, vy, sx, sy, K, out):  # pragma: no cover
     two_pi = 2.0 * np.pi
+    o = 0  # the layer's first cell in spk (the layers' n x n cells one after another)
     for k in range(out.shape[0]):
+        n = sides[k]
+        nn = n * n
+        o += (sides[k - 1] * sides[k - 1]) if k else 0
         cx = sxn = cy = syn = 0.0
         count = 0
         for i in range(nn):
-            if spk[k * nn + i]:
+            if spk[o + i]:
                 ix, iy = i // n, i % n
                 cx += np.cos(two_pi * ix / n)
                 sxn += np.sin(two_pi * ix / n)
@@ -116,9 +119,8 @@ def _phases(spk, n, vx, vy, sx, sy, K, out):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _combine(phases, n, width, lam, R, c0, c1, out):  # pragma: no cover
+def _combine(phases, sides, width, lam, R, c0, c1, out):  # pragma: no cover
     n_cand = int(np.ceil(R / lam[0])) + 1
-    half = n / 2.0
     for ax in range(2):
         c = c0 if ax == 0 else c1
         p0 = phases[0, ax] * width[0]
@@ -128,7 +130,8 @@ def _combine(phases, n, width, lam, R, c0, c1, out):  # pragma: no cover
             cand = p0 + (k0 + j) * lam[0]
             cost = 0.0
             for L in range(1, width.size):
-                d = (cand / width[L] - phases[L, ax] + half) % n - half
+                n = sides[L]
+                d = (cand / width[L] - phases[L, ax] + n / 2.0) % n - n / 2.0
                 cost += (d * width[L]) ** 2
             if cost < best_cost:  # first minimum, as argmin
                 best, best_cost = cand, cost
@@ -155,9 +158,9 @@ def position(conn: Connectome, sim: Simulator, centre=(0.0, 0.0)) -> np.ndarray:
 def gc_pattern(conn: Connectome, positions: np.ndarray) -> list[np.ndarray]:
     """Per layer, the ``(k, n²)`` 0/1 GC activity the network holds at ``positions``."""
     pos = np.atleast_2d(np.asarray(positions, float))
-    n = conn.n_side
     out = []
-    for width in conn.gc_width:
+    for width, n in zip(conn.gc_width, conn.n_sides, strict=True):
+        n = int(n)
         c = np.floor(pos / width + 0.5).astype(np.int64)
         pat = np.zeros((pos.shape[0], n * n))
         rows = np.arange(pos.shape[0])[:, None]
@@ -187,17 +190,35 @@ def learned_cells(conn: Connectome, sim: Simulator) -> np.ndarray:
     return np.flatnonzero(has)
 
 
+def gate_open(conn: Connectome, sim: Simulator, positions: np.ndarray, cells) -> np.ndarray:
+    """``(k, len(cells))`` bool: where the gate (``place.gate_layer``) lets each PC fire:
+    at least ``gate_min`` of the gate module's cells its veto cell learned are active (all
+    True without a gate)."""
+    p = conn.config.place
+    pos = np.atleast_2d(np.asarray(positions, float))
+    if p.gate_layer is None:
+        return np.ones((pos.shape[0], len(cells)), dtype=bool)
+    pat = gc_pattern(conn, pos)[p.gate_layer]
+    learned = sim.synapses(f"{conn.gc_layers[p.gate_layer]}_veto")[:, cells]
+    return pat @ learned >= p.gate_min
+
+
+def _fires(conn: Connectome, sim: Simulator, positions, cells) -> np.ndarray:
+    cur = pc_current(conn, sim, positions, cells) >= conn.config.place.threshold
+    return cur & gate_open(conn, sim, positions, cells)
+
+
 def pc_firing(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=None) -> np.ndarray:
-    """``(k, n_pc)`` bool (or ``(k, len(cells))``): which PCs fire at ``positions``, computed
-    for the learned PCs only (the cost follows the PCs recruited, not the pool)."""
-    thr = conn.config.place.threshold
+    """``(k, n_pc)`` bool (or ``(k, len(cells))``): which PCs fire at ``positions`` (their
+    GC current and the gate), computed for the learned PCs only (the cost follows the
+    PCs recruited, not the pool)."""
     if cells is not None:
-        return pc_current(conn, sim, positions, cells) >= thr
+        return _fires(conn, sim, positions, np.asarray(cells))
     used = learned_cells(conn, sim)
     k = np.atleast_2d(np.asarray(positions, float)).shape[0]
     out = np.zeros((k, conn.config.place.pool), dtype=bool)
     if used.size:
-        out[:, used] = pc_current(conn, sim, positions, used) >= thr
+        out[:, used] = _fires(conn, sim, positions, used)
     return out
 
 
@@ -212,7 +233,7 @@ def pc_types(conn: Connectome, sim: Simulator) -> np.ndarray:
 
 def _recall(conn: Connectome, sim: Simulator, positions, proj: str, threshold: float) -> np.ndarray:
     used = learned_cells(conn, sim)  # a free PC never fires: its rows add nothing
-    fire = pc_current(conn, sim, positions, used) >= conn.config.place.threshold
+    fire = _fires(conn, sim, positions, used)
     return fire.astype(float) @ sim.weights(proj, writable=False)[used] >= threshold
 
 

@@ -105,7 +105,7 @@ def _add_heading_correction(net: Network, cfg: ConnectomeConfig) -> None:
 
 def add_grid(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt, g = cfg.dt, cfg.grid
-    L, n = len(g.spacings), g.n_side
+    L = len(g.spacings)
     n_hd = cfg.head_direction.n_cells
     partner = np.kron(np.eye(L), np.array([[0.0, 1.0], [1.0, 0.0]]))
     for axis in ("x", "y"):
@@ -125,8 +125,8 @@ def add_grid(net: Network, cfg: ConnectomeConfig) -> list[str]:
     turns = np.kron(np.eye(L), np.ones((2, 2))) * g.turn_inhibition
     net.add(Projection("gc_turn_hold", "gc_vx", "gc_vy", turns, sign="inh"))
     net.add(Projection("gc_turn_give", "gc_vx", "gc_vy", turns, delay=1))
-    ix, iy = np.divmod(np.arange(n * n), n)
-    for k, name in enumerate(gc_names(cfg)):
+    for k, (name, n) in enumerate(zip(gc_names(cfg), g.sides, strict=True)):
+        ix, iy = np.divmod(np.arange(n * n), n)
         net.add(threshold_unit(name, n * n, dt, input_port=True))
         net.add(Projection(f"{name}_hold", name, name, identity(n * n), delay=1))
         for axis, (dx, dy) in (("x", (1, 0)), ("y", (0, 1))):

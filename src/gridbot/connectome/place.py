@@ -127,7 +127,48 @@ def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
                 A=1.0, wmax=w, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
     net.add(Projection("tonic_pc", "tonic", "pc", 1.0, plasticity=STDP(
         A=1.0, wmax=w_tonic, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
+    if p.gate_layer is not None:
+        extra += add_gate(net, cfg)
     return ["relay0", "relay1", "relay", "token", "pc", "tonic", *extra]
+
+
+#: the veto cell's threshold and the weight of each gate cell it learns (inhibitory)
+VETO_THRESHOLD, VETO_GATE_W = 1.0, 0.4
+
+
+def add_gate(net: Network, cfg: ConnectomeConfig) -> list[str]:
+    """The gate (``place.gate_layer``): a per-PC ``veto`` cell silences PC i wherever
+    fewer than ``gate_min`` of the gate module's cells it learned are active.
+
+    On PC i's recruitment tick ``veto[i]`` is driven like ``pc[i]`` (``token[i] (d1) x
+    relay``) and learns, one-shot (gate ``relay``), an excitatory synapse from the tonic
+    cell (``w_t``) and an inhibitory one from each active cell of the gate module
+    (``VETO_GATE_W``); ``relay`` holds every other veto cell below threshold on that tick,
+    so none of them learns. Afterwards ``veto[i]`` gets ``w_t - k VETO_GATE_W`` with k of
+    its learned cells active: with ``w_t = threshold + (gate_min - 1/2) VETO_GATE_W`` it
+    fires exactly when ``k < gate_min``, and inhibits ``pc[i]`` (d0, a single-tree product
+    with ``calm``: the tonic cell but on recruitment ticks, so the recruitment drive is
+    never vetoed). The place score is unchanged: the gate module has weight 0."""
+    p, dt = cfg.place, cfg.dt
+    n, theta = p.pool, VETO_THRESHOLD
+    gate = gc_names(cfg)[p.gate_layer]
+    w_t = theta + (p.gate_min - 0.5) * VETO_GATE_W
+    i = np.arange(n)
+    net.add(threshold_unit("veto", n, dt, threshold=theta))
+    net.add(Projection("tonic_veto", "tonic", "veto", 1.0, plasticity=STDP(
+        A=1.0, wmax=w_t, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
+    net.add(Projection(f"{gate}_veto", gate, "veto", 1.0, sign="inh", plasticity=STDP(
+        A=1.0, wmax=VETO_GATE_W, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
+    for r in ("relay0", "relay1"):
+        net.add(Multiply(f"veto_drive_{r}", "veto", "token", i[None, :], r, [0], a_delay=1,
+                         a_weight=2 * theta))  # fmt: skip
+    # the recruited cell gets 2 - 0.8 >= 1, every other at most w_t - 0.8 < 1
+    net.add(Projection("relay_veto", "relay", "veto", 0.8 * theta, sign="inh"))
+    net.add(Population("calm", 1, tau_m=dt, threshold=0.5, bias=1.0))
+    net.add(Projection("relay_calm", "relay", "calm", BIG, sign="inh"))
+    net.add(Multiply("veto_pc", "pc", "veto", i[None, :], "calm", [0], a_weight=BIG,
+                     sign="inh"))  # fmt: skip
+    return ["veto", "calm"]
 
 
 def _type_tag(net: Network, cfg: ConnectomeConfig, relay: str, k: int) -> list[str]:

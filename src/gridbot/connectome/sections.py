@@ -89,16 +89,18 @@ class HeadDirectionConfig(_Section):
 
 @dataclass(frozen=True)
 class GridConfig(_Section):
-    """Grid-cell layers: one n_side x n_side torus per spacing (metres)."""
+    """Grid-cell layers: one n_side x n_side torus per spacing (metres); ``n_side`` one
+    number for every module or one per module (e.g. ``[10, 10, 10, 10, 20]``)."""
 
     #: the paper's three modules (0.55 aliases at 4.98 m, docs) plus one coarse 7 m module
     #: that makes large place fields unique (docs/connectome.md "Place-field size")
-    spacings: tuple[float, ...] = (0.25, 0.7, 1.0, 7.0)
-    n_side: int = 10
+    #: and a 35 m module on a 20 x 20 torus that only gates the place cells (place.gate_layer:
+    #: the place code's range 35 m, docs/connectome.md "The gate")
+    spacings: tuple[float, ...] = (0.25, 0.7, 1.0, 7.0, 35.0)
+    n_side: int | tuple[int, ...] = (10, 10, 10, 10, 20)
     bump_radius: float = 1.0  # cells; 1.0 lights 5 cells (centre + 4 flanks), 2.0 lights 13
     turn_inhibition: float = 2.0  # x-integrator -> y-integrator hold, in thresholds
     _checks = (
-        ("n_side", {"low": 3, "integer": True}),
         ("bump_radius", NONNEG),
         ("turn_inhibition", {"low": 2}),
     )
@@ -110,15 +112,31 @@ class GridConfig(_Section):
             )
         for s in self.spacings:
             _num("GridConfig.spacings[]", s, **POS)
-        if self.bump_radius >= self.n_side / 2:
+        sides = self.n_side if isinstance(self.n_side, tuple) else (self.n_side,)
+        for n in sides:
+            _num("GridConfig.n_side", n, low=3, integer=True)
+        if isinstance(self.n_side, tuple) and len(self.n_side) != len(self.spacings):
+            raise ValidationError(
+                f"GridConfig.n_side: {len(self.n_side)} torus sides for {len(self.spacings)} "
+                f"spacings; give one number, or one per spacing"
+            )
+        n = min(self.sides)
+        if self.bump_radius >= n / 2:
             raise ValidationError(
                 f"GridConfig.bump_radius: {self.bump_radius} cells covers the whole "
-                f"{self.n_side}x{self.n_side} torus; use less than {self.n_side / 2}"
+                f"{n}x{n} torus; use less than {n / 2}"
             )
 
     @property
+    def sides(self) -> tuple[int, ...]:
+        """The torus side of each module."""
+        if isinstance(self.n_side, tuple):
+            return tuple(int(n) for n in self.n_side)
+        return (int(self.n_side),) * len(self.spacings)
+
+    @property
     def cell_widths(self) -> tuple[float, ...]:
-        return tuple(s / self.n_side for s in self.spacings)
+        return tuple(s / n for s, n in zip(self.spacings, self.sides, strict=True))
 
 
 @dataclass(frozen=True)
@@ -249,14 +267,22 @@ class PlaceConfig(_Section):
     pc0_fraction: float = 0.75
     pc1_fraction: float = 0.6
     threshold: float = 1.0
-    layer_weights: tuple[float, ...] | None = (0.0, 0.2, 0.2, 0.6)
+    layer_weights: tuple[float, ...] | None = (0.0, 0.2, 0.2, 0.6, 0.0)
     #: the border drive recruits a PC0 wherever no PC0 fires, also inside a PC1 field
     #: (false: any firing PC blocks it, the first design; see docs/connectome.md)
     border_recruit_in_pc1: bool = True
     #: the general drive recruits a PC1 wherever no PC1 fires, also inside a PC0 field
     #: (false: any firing PC blocks it, as in the paper's text)
     general_recruit_in_pc0: bool = True
+    #: a GC module (index into grid.spacings, of layer weight 0) that gates the PCs: each
+    #: PC learns the module's cells active where it is recruited, and a per-PC ``veto``
+    #: cell silences it wherever fewer than ``gate_min`` of them are active (a coarse
+    #: module that makes the place code unique over its range without changing the score;
+    #: docs/connectome.md, *The gate*). None: no gate (the paper's network)
+    gate_layer: int | None = 4
+    gate_min: int = 2
     _checks = (
+        ("gate_min", {"low": 1, "integer": True}),
         ("pc0_fraction", PROB),
         ("pc1_fraction", PROB),
         ("threshold", POS),

@@ -61,7 +61,7 @@ def add_wall_memory(net: Network, cfg: ConnectomeConfig, sector_deg: float, n_db
     """The position memory (module docstring); ``ewd`` has ``360 / sector_deg`` sectors of
     ``n_db`` distance bins."""
     a, dt, g = cfg.anchoring, cfg.dt, cfg.grid
-    n, n_hd = g.n_side, cfg.head_direction.n_cells
+    n_hd = cfg.head_direction.n_cells
     n_eb = int(round(360 / sector_deg))
     net.add(threshold_unit("ewd", n_eb * n_db, dt, threshold=a.position_min_votes - 0.5,
                            input_port=True))  # fmt: skip
@@ -74,6 +74,7 @@ def add_wall_memory(net: Network, cfg: ConnectomeConfig, sector_deg: float, n_db
         a_idx[:, s * n_db : (s + 1) * n_db] = sector[:, None] * n_db + d[None, :]
     net.add(Multiply("awd_from_ewd", "awd", "ewd", a_idx, "hdc", np.arange(n_hd)))
     fine = f"gc{int(np.argmin(g.cell_widths))}"
+    n = g.sides[int(np.argmin(g.cell_widths))]  # that module's torus side
     ix, iy = np.divmod(np.arange(n * n), n)
     for axis, idx in (("x", ix), ("y", iy)):
         member = np.zeros((n * n, n))

@@ -92,6 +92,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_m, n
         near_right,
         gc_width,
         gc_spacing,
+        gc_sides,
         phases,
         xy,
         anchor,
@@ -167,7 +168,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_m, n
         table[r, 5], table[r, 6], table[r, 7] = v, w, stage_k
         cnt[C_ROWS] = r + 1
         if tick % decode_every == 0:
-            position(fb, bb, bi, bf, gc_width, gc_spacing, phases, xy)
+            position(fb, bb, bi, bf, gc_width, gc_spacing, gc_sides, phases, xy)
             if np.isfinite(xy[0]) and np.isfinite(xy[1]):  # Brain.position(track=True)
                 bf[BF_CX], bf[BF_CY] = xy[0], xy[1]
             k = cnt[C_DECODED]
