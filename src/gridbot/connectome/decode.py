@@ -155,11 +155,15 @@ def position(conn: Connectome, sim: Simulator, centre=(0.0, 0.0)) -> np.ndarray:
     return xy
 
 
-def gc_pattern(conn: Connectome, positions: np.ndarray) -> list[np.ndarray]:
-    """Per layer, the ``(k, n²)`` 0/1 GC activity the network holds at ``positions``."""
+def gc_pattern(conn: Connectome, positions: np.ndarray, layers=None) -> list[np.ndarray]:
+    """Per layer, the ``(k, n²)`` 0/1 GC activity the network holds at ``positions``
+    (``layers``: only those layers' patterns, the others None)."""
     pos = np.atleast_2d(np.asarray(positions, float))
     out = []
-    for width, n in zip(conn.gc_width, conn.n_sides, strict=True):
+    for L, (width, n) in enumerate(zip(conn.gc_width, conn.n_sides, strict=True)):
+        if layers is not None and L not in layers:
+            out.append(None)
+            continue
         n = int(n)
         c = np.floor(pos / width + 0.5).astype(np.int64)
         pat = np.zeros((pos.shape[0], n * n))
@@ -174,7 +178,7 @@ def pc_current(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=No
     """``(k, n_pc)`` GC -> PC current at ``positions`` from the learned weights (only the
     PC columns ``cells`` if given)."""
     cols = slice(None) if cells is None else np.asarray(cells)
-    pats = gc_pattern(conn, positions)
+    pats = gc_pattern(conn, positions, conn.gc_pc_layer)
     cur = sim.weights("tonic_pc", writable=False)[0][None, cols]  # the tonic cell fires every tick
     for k, proj in zip(conn.gc_pc_layer, conn.gc_pc, strict=True):
         cur = cur + pats[k] @ sim.weights(proj, writable=False)[:, cols]
@@ -198,14 +202,21 @@ def gate_open(conn: Connectome, sim: Simulator, positions: np.ndarray, cells) ->
     pos = np.atleast_2d(np.asarray(positions, float))
     if p.gate_layer is None:
         return np.ones((pos.shape[0], len(cells)), dtype=bool)
-    pat = gc_pattern(conn, pos)[p.gate_layer]
+    pat = gc_pattern(conn, pos, [p.gate_layer])[p.gate_layer]
     learned = sim.synapses(f"{conn.gc_layers[p.gate_layer]}_veto")[:, cells]
     return pat @ learned >= p.gate_min
 
 
-def _fires(conn: Connectome, sim: Simulator, positions, cells) -> np.ndarray:
-    cur = pc_current(conn, sim, positions, cells) >= conn.config.place.threshold
-    return cur & gate_open(conn, sim, positions, cells)
+def _fires(conn: Connectome, sim: Simulator, positions, cells, chunk: int = 20000) -> np.ndarray:
+    """Which of ``cells`` fire at ``positions``, ``chunk`` points at a time (the GC
+    patterns of a large world's lattice would not fit at once)."""
+    pos = np.atleast_2d(np.asarray(positions, float))
+    out = np.zeros((pos.shape[0], len(cells)), dtype=bool)
+    for lo in range(0, pos.shape[0], chunk):
+        part = pos[lo : lo + chunk]
+        cur = pc_current(conn, sim, part, cells) >= conn.config.place.threshold
+        out[lo : lo + chunk] = cur & gate_open(conn, sim, part, cells)
+    return out
 
 
 def pc_firing(conn: Connectome, sim: Simulator, positions: np.ndarray, cells=None) -> np.ndarray:
