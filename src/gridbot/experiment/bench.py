@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import shutil
@@ -60,6 +61,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=["compiled", "python"],
         default="compiled",
         help="the compiled loop, or the Python reference loop",
+    )
+    parser.add_argument(
+        "--world",
+        metavar="FILE",
+        default=None,
+        help="world file (YAML or ROS map YAML) (default: the double T-maze)",
     )
 
 
@@ -127,9 +134,12 @@ def bench_run(args: argparse.Namespace) -> dict:
 
     protocol = replace(Protocol.quick() if args.quick else Protocol.paper(), loop=args.loop)
     connectome = _connectome(getattr(args, "config", None))
+    world = getattr(args, "world", None)
+    # the run checks the world against its place code, as gridbot run does
+    maze = Maze.from_yaml(world, max_extent=math.inf) if world else Maze.default()
     tmp = Path(tempfile.mkdtemp(prefix="gridbot-bench-"))
     try:
-        run = Run(tmp / "run", Maze.default(), protocol, args.seed, connectome_config=connectome,
+        run = Run(tmp / "run", maze, protocol, args.seed, connectome_config=connectome,
                   progress=False)  # fmt: skip
         run.timing = True
         totals: dict = {}
@@ -170,6 +180,7 @@ def bench_run(args: argparse.Namespace) -> dict:
         "loop": args.loop,
         "seed": args.seed,
         "config": getattr(args, "config", None),
+        "world": getattr(args, "world", None) or "default",
         "ticks": ticks,
         "robot_seconds": rep["robot_seconds"],
         "wall_seconds": round(loop_s, 3),
