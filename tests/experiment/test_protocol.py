@@ -134,9 +134,19 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     saved = yaml.safe_load((tmp_path / "wheel" / "config.yaml").read_text())
     assert saved["connectome"]["anchoring"]["enabled"] is True
     assert "hd_cmp" in RunData(tmp_path / "wheel").layers
-    assert "connectome" not in yaml.safe_load((tmp_path / "ideal" / "config.yaml").read_text())
+    # every run records the network it builds (since the gate module): ideal, anchoring off
+    saved = yaml.safe_load((tmp_path / "ideal" / "config.yaml").read_text())
+    assert saved["connectome"]["anchoring"]["enabled"] is False
+    assert saved["connectome"]["place"]["gate_layer"] == 4
     ideal = RunData(tmp_path / "ideal")
     assert "hd_cmp" not in ideal.layers and not ideal.connectome_config.anchoring.on
+    assert "veto" in ideal.layers and ideal.brain.conn.n_neurons == 3457
+    # a folder of before (no connectome section) ran the four modules, the token port
+    del saved["connectome"]
+    (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
+    old = RunData(tmp_path / "ideal").connectome_config
+    assert old.grid.spacings == (0.25, 0.7, 1.0, 7.0) and old.place.gate_layer is None
+    assert old.place.token_port and not old.anchoring.on
 
 
 def test_the_pool_is_sized_from_the_world(tiny_protocol, tmp_path, capsys):

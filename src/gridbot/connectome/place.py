@@ -90,10 +90,14 @@ def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
     # link written as a single-tree product with the always-on ``tonic`` cell (the same
     # current as an identity projection, but the engine visits only the cell that spiked,
     # not an n x n matrix: the pool's cost follows the cells recruited, docs/engine.md)
-    net.add(Population("tonic", 1, tau_m=dt, threshold=0.5, bias=1.0))  # fires every tick
-    net.add(threshold_unit("token", n, dt))
     i = np.arange(n)
-    net.add(Multiply("token_hold", "token", "token", i[None, :], "tonic", [0], a_delay=1))
+    if p.token_port:  # the layout of run folders before 2026-12-24 (their checkpoints)
+        net.add(threshold_unit("token", n, dt, input_port=True))
+        net.add(Projection("token_hold", "token", "token", np.eye(n), delay=1))
+    else:
+        net.add(Population("tonic", 1, tau_m=dt, threshold=0.5, bias=1.0))  # every tick
+        net.add(threshold_unit("token", n, dt))
+        net.add(Multiply("token_hold", "token", "token", i[None, :], "tonic", [0], a_delay=1))
     prev = np.where(i > 0, i - 1, -1)[None, :]
     net.add(threshold_unit("pc", n, dt, threshold=p.threshold))
     for r in ("relay0", "relay1"):
@@ -125,6 +129,8 @@ def add_place(net: Network, cfg: ConnectomeConfig) -> list[str]:
         if w > 0:
             net.add(Projection(f"{gc}_pc", gc, "pc", 1.0, plasticity=STDP(
                 A=1.0, wmax=w, tau_pre=0.0, start_empty=True, gate="relay")))  # fmt: skip
+    if p.token_port:
+        net.add(Population("tonic", 1, tau_m=dt, threshold=0.5, bias=1.0))  # every tick
     net.add(Projection("tonic_pc", "tonic", "pc", 1.0, plasticity=STDP(
         A=1.0, wmax=w_tonic, tau_pre=0.0, start_empty=True, gate="relay1")))  # fmt: skip
     if p.gate_layer is not None:

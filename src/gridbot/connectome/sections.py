@@ -281,6 +281,9 @@ class PlaceConfig(_Section):
     #: docs/connectome.md, *The gate*). None: no gate (the paper's network)
     gate_layer: int | None = 4
     gate_min: int = 2
+    #: the token chain as run folders before 2026-12-24 hold it (an input port with a dense
+    #: identity self-hold; the same spikes): set by RunData for their checkpoints only
+    token_port: bool = False
     _checks = (
         ("gate_min", {"low": 1, "integer": True}),
         ("pc0_fraction", PROB),

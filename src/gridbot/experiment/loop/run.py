@@ -100,12 +100,25 @@ class Run:
     def counters(self) -> Counters:
         return self.scorer.counters
 
+    def _built_config(self):
+        """The connectome config this run builds, ``auto`` anchoring resolved (None: the
+        default, whose anchoring resolved off for this odometry)."""
+        import dataclasses
+
+        from gridbot.connectome.config import ConnectomeConfig
+
+        if self.connectome_config is not None:
+            return self.connectome_config
+        cfg = ConnectomeConfig()
+        return dataclasses.replace(cfg, anchoring=cfg.anchoring.resolved(False))
+
     # ---- files ------------------------------------------------------------------------------
     def _write_inputs(self) -> None:
         self.out.mkdir(parents=True, exist_ok=True)
         cfg = {"seed": self.seed, "protocol": self.protocol.to_dict()}
-        if self.connectome_config is not None:
-            cfg["connectome"] = self.connectome_config.to_dict()
+        # always the network the run builds (since the gate module, 2026-12-24: a folder
+        # without a connectome section ran the four-module network of before, RunData)
+        cfg["connectome"] = self._built_config().to_dict()
         if self.start_from is not None:  # provenance: the saved map this run started from
             keys = ("source", "stage", "exact") + (
                 ("kidnap",) if self.start_from.get("kidnap") else ()

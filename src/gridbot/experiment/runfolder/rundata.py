@@ -43,6 +43,9 @@ HEADING_CHARGE = (("", "hd_cmp", "correction_deg"), ("fast_", "hd_cmp_fast", "fa
 #: axis; each spike is ``anchoring.correction_m`` metres
 POSITION_CHARGE = (("x", "perr_x"), ("y", "perr_y"))
 
+#: the GC spacings of the default network before the gate module (2026-12-24)
+FOUR_MODULES = (0.25, 0.7, 1.0, 7.0)
+
 
 @dataclass(frozen=True)
 class StageSpan:
@@ -103,11 +106,15 @@ class RunData(LearnedNetwork):
     def connectome_config(self):
         from gridbot.connectome.config import ConnectomeConfig
 
-        # a run records the connectome whenever it is not the default paper's network
-        # (anchoring.enabled: auto resolved); a folder without one ran the paper's network
+        # a run records the network it builds (always since the gate module, 2026-12-24;
+        # before, whenever it was not the default): a folder without a connectome section
+        # ran the default of before, four GC modules, no gate, no anchoring
         section = self.config.get("connectome")
         if section is None:
-            section = {"anchoring": {"enabled": False}}
+            section = {"grid": {"spacings": list(FOUR_MODULES)}, "anchoring": {"enabled": False}}
+        place = section.get("place") if isinstance(section.get("place"), dict) else {}
+        if "gate_layer" not in place:  # written before 2026-12-24: the token chain of then
+            section = {**section, "place": {**place, "token_port": True}}
         return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property
