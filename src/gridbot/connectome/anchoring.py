@@ -87,10 +87,16 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
     # same current (w x s x 1), but the engine visits only the cells that spiked, not a
     # dense 360 x 360 matrix (30 or more latched bearings: docs/performance.md)
     ones, every = np.arange(n)[None, :], np.array([0])
-    net.add(Multiply("abn_wom_count", "wom_count", "abn", ones, "tonic", every))
-    net.add(threshold_unit("wom", n, dt))
-    net.add(Multiply("wom_hold", "wom", "wom", ones, "tonic", every, a_delay=1))
-    net.add(Multiply("wom_count_wom", "wom", "wom_count", ones, "tonic", every))
+    if a.dense_links:  # the layout of folders before 66752e8
+        net.add(Projection("abn_wom_count", "abn", "wom_count", identity(n)))
+        net.add(threshold_unit("wom", n, dt))
+        net.add(Projection("wom_hold", "wom", "wom", identity(n), delay=1))
+        net.add(Projection("wom_count_wom", "wom_count", "wom", identity(n)))
+    else:
+        net.add(Multiply("abn_wom_count", "wom_count", "abn", ones, "tonic", every))
+        net.add(threshold_unit("wom", n, dt))
+        net.add(Multiply("wom_hold", "wom", "wom", ones, "tonic", every, a_delay=1))
+        net.add(Multiply("wom_count_wom", "wom", "wom_count", ones, "tonic", every))
     r = a.memory_exclusion
     if r:  # a remembered bearing keeps its neighbours from latching: one cell per wall
         d = np.abs((np.arange(n)[:, None] - np.arange(n)[None, :] + n // 2) % n - n // 2)

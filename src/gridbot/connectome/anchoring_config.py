@@ -55,6 +55,10 @@ class AnchoringConfig(_Section):
     enabled: bool | str = AUTO
     heading: bool = True
     position: bool = True
+    #: the compass memory's one-to-one links as the dense 360 x 360 projections of run
+    #: folders before 66752e8 (the same currents, their checkpoints' layout): set by
+    #: RunData for those folders only
+    dense_links: bool = False
     min_votes: int = 2
     span: int = 4
     flat: float = 0.004
@@ -129,7 +133,7 @@ class AnchoringConfig(_Section):
                 f"AnchoringConfig.enabled: must be true, false or 'auto' (got "
                 f"{self.enabled!r}); 'auto' is on with wheel odometry, off with ideal"
             )
-        for name in ("heading", "position"):
+        for name in ("heading", "position", "dense_links"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigTypeError(
                     f"AnchoringConfig.{name}: must be true or false (got {getattr(self, name)!r})"

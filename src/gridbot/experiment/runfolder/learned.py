@@ -7,6 +7,7 @@ last checkpoint (no MuJoCo needed), or is the live brain a finishing run hands o
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -47,11 +48,23 @@ class LearnedNetwork:
         the last checkpoint, or the live brain given to the constructor)."""
         if self._brain is None:
             from gridbot.connectome import Brain, Connectome
+            from gridbot.errors import SimulationError
             from gridbot.seeding import derive_int
 
-            brain = Brain(Connectome(self.connectome_config), backend=self.protocol.backend,
+            cfg, state = self.connectome_config, self.checkpoint["agent"]["brain"]
+            brain = Brain(Connectome(cfg), backend=self.protocol.backend,
                           seed=derive_int(self.seed, "brain"))  # fmt: skip
-            brain.set_state(self.checkpoint["agent"]["brain"])
+            try:
+                brain.set_state(state)
+            except SimulationError:
+                a = cfg.anchoring
+                if not (a.on and cfg.place.token_port and not a.dense_links):
+                    raise
+                # an anchoring folder from before 66752e8: its compass links were dense
+                cfg = dataclasses.replace(cfg, anchoring=dataclasses.replace(a, dense_links=True))
+                brain = Brain(Connectome(cfg), backend=self.protocol.backend,
+                              seed=derive_int(self.seed, "brain"))  # fmt: skip
+                brain.set_state(state)
             self._brain = brain
         return self._brain
 
