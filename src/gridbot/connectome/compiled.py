@@ -29,10 +29,10 @@ from gridbot.engine.numba_backend import tick_kernel
 (BI_EXT, BI_SPK, BI_SPEED, BI_ROT, BI_ROT_FINE, BI_N_FINE, BI_SBC, BI_N_SBC, BI_GDC,
  BI_N_GDC, BI_SDC_RACE, BI_SDC, BI_N_SDC, BI_RELAY0, BI_RELAY1, BI_TOKEN, BI_N_PC, BI_PC,
  BI_LMC, BI_CW, BI_CCW, BI_BC, BI_N_BC, BI_N_NEAR, BI_HDC, BI_N_HDC, BI_GC, BI_N_GC_LAYERS,
- BI_N_SIDE, BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
+ BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
  BI_N_EVENTS, BI_EXHAUSTED, BI_N_BANDS, BI_N_OFFSETS, BI_PC0_TAG,
- BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP) = range(44)  # fmt: skip
-BI_SIZE = 44
+ BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP) = range(43)  # fmt: skip
+BI_SIZE = 43
 # float64 parameters and state (``CompiledBrain.bf``)
 (BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
  BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
@@ -80,7 +80,6 @@ class CompiledBrain:
         for a, c in zip(conn.gc_layers, conn.gc_layers[1:], strict=False):  # one block
             if sl[c].start != sl[a].stop:
                 raise ValueError("CompiledBrain: the GC layers must be contiguous")
-        bi[BI_N_SIDE] = int(conn.n_sides[0])  # the first module's (each: gc_sides)
         bi[BI_GC_VX], bi[BI_GC_VY] = sl["gc_vx"].start, sl["gc_vy"].start
         bi[BI_SPEED_V], bi[BI_ROT_V] = sl["speed"].start, sl["rot"].start
         bi[BI_N_BANDS], bi[BI_N_OFFSETS] = enc._n_bands, enc.n_offsets

@@ -305,7 +305,7 @@ class PlaceConfig(_Section):
             )
         if n != "auto" and n < 1:
             raise ValidationError(f"PlaceConfig.n_cells: must be >= 1 (got {n}), or 'auto'")
-        for name in ("border_recruit_in_pc1", "general_recruit_in_pc0"):
+        for name in ("border_recruit_in_pc1", "general_recruit_in_pc0", "token_port"):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigTypeError(
                     f"PlaceConfig.{name}: must be true or false (got {getattr(self, name)!r})"

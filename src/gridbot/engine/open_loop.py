@@ -95,8 +95,7 @@ def run_inputs(sim, inputs: Mapping, n_ticks: int | None = None):
     n_ticks, ptr, col, val = _csr_inputs(sim, inputs, n_ticks)
     b = sim.built
     b.ext.fill(0.0)
-    if sim._stale:
-        sim.sync()
+    sim.sync()
     rng_before = sim.rng.bit_generator.state
     ncol, noise = _noise(sim, n_ticks)
     cap = max(1024, 4 * b.n_neurons)

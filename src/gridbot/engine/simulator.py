@@ -120,8 +120,7 @@ class Simulator:
     def step(self, inputs: dict[str, np.ndarray] | None = None) -> None:
         """Advance one tick; ``inputs`` maps input-port populations to their current."""
         used = self._apply_inputs(inputs) if inputs else False
-        if self._stale:
-            self.sync()
+        self.sync()
         if self._noisy:
             noise = self.built.noise
             for sl, std in self._noisy:
@@ -141,10 +140,12 @@ class Simulator:
 
     def sync(self) -> None:
         """Take in voltages or weights written through :meth:`voltage` / :meth:`weights`
-        (the kernel's bounds of what can change, docs/engine.md); :meth:`step`,
-        :meth:`run_inputs` and the closed loop call it when such a view was handed out."""
-        self.built.refresh_bounds()
-        self._stale = False
+        (the kernel's bounds of what can change, docs/engine.md): nothing to do unless
+        such a writable view was handed out since. :meth:`step`, :meth:`run_inputs` and
+        the closed loop call it."""
+        if self._stale:
+            self.built.refresh_bounds()
+            self._stale = False
 
     def run(self, n_ticks: int, inputs: dict[str, np.ndarray] | None = None) -> None:
         """``n_ticks`` steps with the same ``inputs`` every tick."""

@@ -305,9 +305,7 @@ class CompiledRobot:
 
     def robot(self) -> tuple:
         w, b = self.world, self.brain
-        sim = self.run.agent.brain.sim
-        if sim._stale:  # voltages or weights written from Python since the last chunk
-            sim.sync()
+        self.run.agent.brain.sim.sync()  # voltages or weights written from Python
         return ((*w.args(), *w.camera()), b.args(),
                 (self.params, self.state, self.strategy.rng, self.clear, self.scratch,
                  self.act, self.vw),

@@ -52,20 +52,23 @@ class LearnedNetwork:
             from gridbot.seeding import derive_int
 
             cfg, state = self.connectome_config, self.checkpoint["agent"]["brain"]
-            brain = Brain(Connectome(cfg), backend=self.protocol.backend,
-                          seed=derive_int(self.seed, "brain"))  # fmt: skip
-            try:
+
+            def restored(cfg):
+                brain = Brain(Connectome(cfg), backend=self.protocol.backend,
+                              seed=derive_int(self.seed, "brain"))  # fmt: skip
                 brain.set_state(state)
+                return brain
+
+            try:
+                self._brain = restored(cfg)
             except SimulationError:
                 a = cfg.anchoring
                 if not (a.on and cfg.place.token_port and not a.dense_links):
                     raise
                 # an anchoring folder from before 66752e8: its compass links were dense
-                cfg = dataclasses.replace(cfg, anchoring=dataclasses.replace(a, dense_links=True))
-                brain = Brain(Connectome(cfg), backend=self.protocol.backend,
-                              seed=derive_int(self.seed, "brain"))  # fmt: skip
-                brain.set_state(state)
-            self._brain = brain
+                self._brain = restored(
+                    dataclasses.replace(cfg, anchoring=dataclasses.replace(a, dense_links=True))
+                )
         return self._brain
 
     @property
