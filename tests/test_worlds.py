@@ -52,13 +52,14 @@ def test_the_suite_spec_names_every_world_that_fits():
 
     spec = load_spec(ROOT / "worlds/suite.yaml")
     files = {Path(f).name for _, f in spec.worlds if f is not None}
-    fits = set()
+    fits, large = set(), set()
     for path in sorted((ROOT / "worlds").glob("*.yaml")):
-        if path.name == "suite.yaml":
+        if path.name.startswith("suite"):
             continue
         try:
             Maze.from_yaml(path)
         except WorldError:
+            large.add(path.name)
             continue
         fits.add(path.name)
     assert files == fits
@@ -66,3 +67,13 @@ def test_the_suite_spec_names_every_world_that_fits():
     assert spec.seeds == (1, 2, 3)
     assert [a.labels for a in spec.axes] == [("ideal", "wheel")]
     assert len(spec.points()) == (len(fits) + 1) * 3 * 2
+    # the same worlds with the sized protocol, and every world past 7 m in suite_large
+    sized = load_spec(ROOT / "worlds/suite_sized.yaml")
+    assert sized.worlds == spec.worlds and sized.protocol == "sized"
+    big = load_spec(ROOT / "worlds/suite_large.yaml")
+    assert (
+        {Path(f).name for _, f in big.worlds}
+        == large
+        == {"office.yaml", "shop_floor.yaml", "warehouse.yaml"}
+    )
+    assert big.protocol == "sized" and big.seeds == (1, 2, 3)

@@ -3,7 +3,7 @@
 #   gridbot sweep worlds/suite.yaml --out sweeps/suite
 #   gridbot analyse table sweeps/suite/world=*
 # heldout_l_room and heldout_ring are kept out of all tuning: report them apart.
-# (office.yaml, 8.4 m x 6.4 m, is past the grid code's 7 m range and is not in the suite.)
+# (the office, shop floor and warehouse, past 7 m, are in suite_large.yaml.)
 protocol: paper
 worlds:
   default: default

@@ -49,6 +49,10 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
         "gridbot.analysis.place_range",
         "how far from its learning point a place cell fires (the code's range), offline",
     ),
+    ("analyse", "aliasing"): (
+        "gridbot.analysis.aliasing",
+        "whether the network's place fields alias in a 30 m room, mapped open loop",
+    ),
     ("analyse", "compass"): (
         "gridbot.analysis.compass",
         "an offline heading compass on a run's recorded scans (not the network)",

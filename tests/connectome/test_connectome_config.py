@@ -15,6 +15,9 @@ def test_defaults_are_the_documented_sizes():
     own = ConnectomeConfig.from_dict({"grid": {"spacings": [0.25, 0.7, 1.0, 7.0]}})
     assert own.grid.sides == (10,) * 4 and own.place.gate_layer is None
     assert own.place.layer_weights == (0.0, 0.2, 0.2, 0.6)
+    # the default spacings written out are the default: the gate stays
+    same = ConnectomeConfig.from_dict({"grid": {"spacings": [0.25, 0.7, 1.0, 7.0, 35.0]}})
+    assert same == cfg
     assert cfg.place.n_cells == "auto" and cfg.place.pool == 500  # the paper's, without a world
     assert cfg.border.n_directions == 36
 

@@ -142,6 +142,8 @@ BAD = [
     (["--seeds", f"1,{2**64}"], "<= 2^64 - 1"),
     (["--seeds", "1-2", "--seed", "3"], "--seed 3 and --seeds 1-2: give one"),
     (["--quick", "--config", "{tiny}"], "--quick and --config"),
+    (["--protocol", "sized", "--config", "{tiny}"], "--protocol sized and --config"),
+    (["--protocol", "sized", "--quick"], "--quick and --protocol sized: both name"),
     (["--stages", "blind"], "go with --load-map"),
     (["--start", "-1,1,90"], "go with --load-map"),
     (["--force"], "give --out DIR with it"),

@@ -162,7 +162,7 @@ def test_the_pool_is_sized_from_the_world(tiny_protocol, tmp_path, capsys):
 
     from gridbot.connectome import ConnectomeConfig
     from gridbot.experiment.loop.run import Run
-    from gridbot.experiment.protocol import place_cells_for, pool_for
+    from gridbot.experiment.sizing import place_cells_for, pool_for
     from gridbot.world import Maze
 
     assert pool_for(Maze.default())[0] == 500 and place_cells_for(None, Maze.default()) is None

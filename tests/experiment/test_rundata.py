@@ -41,6 +41,11 @@ def test_spikes_by_layer_and_window_match_the_whole(finished_run):
     assert np.all(per_tick >= 1)  # the HDC bump holds: at least one cell every tick
     with pytest.raises(ValidationError, match="no layer 'hcd'.*'hdc'"):
         data.spikes("hcd")
+    # several layers in one pass: the same as one by one
+    both = data.spikes_of(["hdc", "bc", None], 100, 300)
+    for layer in ("hdc", "bc", None):
+        one = data.spikes(layer, 100, 300)
+        assert all(np.array_equal(x, y) for x, y in zip(both[layer], one, strict=True))
 
 
 def test_learned_maps_and_weights(finished_run):
@@ -52,6 +57,9 @@ def test_learned_maps_and_weights(finished_run):
     assert recalled.shape == (len(pts), 36) and recalled.dtype == bool
     gp, goals = data.goal_maps()
     assert goals.shape == (len(gp), 4)
+    bc, goal = data.recalled_at(pts)  # the PCs' firing once, for both
+    assert np.array_equal(bc, recalled)
+    assert np.array_equal(goal, data.goal_cells_at(pts))
     ticks = data.weight_ticks("pc_bc")
     assert ticks[-1] == data.n_ticks
     W = data.weights("pc_bc")

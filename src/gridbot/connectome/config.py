@@ -182,9 +182,13 @@ def _own_spacings(data: dict[str, Any]) -> None:
     """The gate module's defaults (a 20 x 20 torus, ``place.gate_layer`` 4, its weight 0)
     belong to the default spacings: a config that gives its own ``grid.spacings`` gets, for
     what it leaves unsaid, one 10 x 10 torus per module, no gate and the weights
-    ``WEIGHTS_WITHOUT_GATE`` (as before the gate existed)."""
+    ``WEIGHTS_WITHOUT_GATE`` (as before the gate existed). Spacings that are the default
+    ones, written out, are the default: they keep the gate."""
     grid, place = data.get("grid"), data.get("place", {})
     if not isinstance(grid, dict) or "spacings" not in grid or not isinstance(place, dict):
+        return
+    given = grid["spacings"]
+    if isinstance(given, list | tuple) and list(given) == list(GridConfig().spacings):
         return
     data["grid"] = {"n_side": 10, **grid}
     data["place"] = {"gate_layer": None, "layer_weights": list(WEIGHTS_WITHOUT_GATE), **place}

@@ -258,6 +258,17 @@ def goal_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.n
     return _recall(conn, sim, positions, "pc_goalc", conn.config.goal.threshold)
 
 
+def recall(
+    conn: Connectome, sim: Simulator, positions: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(bc_recall, goal_recall)`` at ``positions``, the place cells' firing computed once."""
+    used = learned_cells(conn, sim)
+    fire = _fires(conn, sim, positions, used).astype(float)
+    bc = fire @ sim.weights("pc_bc", writable=False)[used] >= conn.config.border.threshold
+    goal = fire @ sim.weights("pc_goalc", writable=False)[used] >= conn.config.goal.threshold
+    return bc, goal
+
+
 def place_fields(
     conn: Connectome, sim: Simulator, xs: np.ndarray, ys: np.ndarray
 ) -> dict[str, np.ndarray]:

@@ -258,7 +258,7 @@ class PlaceConfig(_Section):
     module (a 0.7 m square) and a PC0 field needs the 0.7 / 1.0 m modules to agree too.
 
     ``n_cells``: the pool, a number or ``auto`` (the default): sized by the run from the
-    world it maps (``gridbot.experiment.protocol.place_cells_for``: the paper's 500, or
+    world it maps (``gridbot.experiment.sizing.place_cells_for``: the paper's 500, or
     more for a world whose reachable area and outline need more); without a world (a
     standalone ``Connectome()``) ``auto`` is the paper's 500.
     """

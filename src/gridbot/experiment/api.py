@@ -80,7 +80,8 @@ def _protocol(protocol: Any):
     if isinstance(protocol, str):
         return Protocol.named(protocol)
     raise ConfigTypeError(
-        f"run: protocol must be a Protocol, 'paper' or 'quick' (got {type(protocol).__name__})"
+        f"run: protocol must be a Protocol, 'paper', 'quick' or 'sized' "
+        f"(got {type(protocol).__name__})"
     )
 
 
@@ -104,7 +105,8 @@ def run(
         :class:`~gridbot.connectome.ConnectomeConfig` (or a dict of its sections), or
         ``None`` (the default connectome).
     protocol: a :class:`~gridbot.experiment.protocol.Protocol`, ``"paper"`` (the default:
-        30 + 30 + 120 robot-minutes) or ``"quick"`` (about 10 robot-minutes).
+        30 + 30 + 120 robot-minutes), ``"quick"`` (about 10 robot-minutes) or ``"sized"``
+        (stages ended from spikes, sized to the world: :meth:`Protocol.sized`).
     seed: the run seed every random stream is derived from.
     out: the run folder; ``None`` makes a new one under ``runs/`` and points
         ``runs/latest`` at it. A folder that already holds anything is refused (nothing

@@ -59,6 +59,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the ~10 robot-minute preset for demos (default: the paper's 3-hour protocol)",
     )
     parser.add_argument(
+        "--protocol",
+        choices=("paper", "quick", "sized"),
+        default=None,
+        help="a preset by name: paper (the default: 30/30/120 min), quick (= --quick) or "
+        "sized (stages that end from the network's spikes, capped and sized to the world: "
+        "docs/experiment.md)",
+    )
+    parser.add_argument(
         "--load-map",
         metavar="RUN[:STAGE]",
         help="start from a saved map: the network learned by the end of STAGE of RUN "
@@ -121,7 +129,13 @@ def protocol_and_config(args: argparse.Namespace):
     from gridbot.errors import ValidationError, check_keys, read_yaml
     from gridbot.experiment.protocol import OdometryNoise, Protocol
 
-    protocol = Protocol.quick() if args.quick else Protocol.paper()
+    preset = getattr(args, "protocol", None)
+    if args.quick and preset not in (None, "quick"):
+        raise ValidationError(
+            f"--quick and --protocol {preset}: both name the protocol; give one of them"
+        )
+    preset = "quick" if args.quick else preset
+    protocol = Protocol.named(preset or "paper")
     connectome_config = None
     if args.config:
         path = Path(args.config)
@@ -134,12 +148,13 @@ def protocol_and_config(args: argparse.Namespace):
         check_keys(f"--config {path}", data, ["protocol", "connectome"])
         if "protocol" in data:
             protocol = Protocol.from_dict(data["protocol"], where=f"--config {path}: protocol")
-            if args.quick:  # never run the file's protocol when --quick asked for 10 minutes
+            if preset:  # never run the file's protocol when --quick asked for 10 minutes
+                flag = "--quick" if args.quick else f"--protocol {preset}"
                 raise ValidationError(
-                    f"--quick and --config {path}: both set the protocol (the file has a "
+                    f"{flag} and --config {path}: both set the protocol (the file has a "
                     f"protocol: section, {protocol.total_seconds / 60:g} robot-minutes); give "
-                    f"one: leave out --quick to run the file's, or take the protocol: "
-                    f"section out of the file to run the quick one"
+                    f"one: leave out {flag} to run the file's, or take the protocol: "
+                    f"section out of the file to run the preset"
                 )
         if "connectome" in data:
             from gridbot.connectome.config import ConnectomeConfig
@@ -194,10 +209,11 @@ def parse_seeds(text: str) -> list[int]:
 
 
 #: what ``--resume DIR`` takes from DIR, so it goes with no other option (but --no-progress)
-_NOT_WITH_RESUME = ("world", "config", "seed", "seeds", "out", "force", "quick", "load_map",
-                    "stages", "start", "odometry", "dead_fov", "record_scan")  # fmt: skip
+_NOT_WITH_RESUME = ("world", "config", "seed", "seeds", "out", "force", "quick", "protocol",
+                    "load_map", "stages", "start", "odometry", "dead_fov",
+                    "record_scan")  # fmt: skip
 #: what ``--load-map RUN`` takes from RUN
-_NOT_WITH_LOAD_MAP = ("quick", "config", "seeds", "odometry", "dead_fov", "record_scan")
+_NOT_WITH_LOAD_MAP = ("quick", "protocol", "config", "seeds", "odometry", "dead_fov", "record_scan")
 
 
 def _flags(args: argparse.Namespace, names: tuple[str, ...]) -> list[str]:
@@ -307,9 +323,9 @@ def main(args: argparse.Namespace) -> int:
     latest = folders.point_latest(root) if not args.out else None
     where = f"{root}" + (f" ({latest} links to it)" if latest else "")
     what = f"seeds {args.seeds} ({len(runs)} robots as one batch)" if batch else f"seed {args.seed}"
-    print(
-        f"gridbot run: {protocol.total_seconds / 60:.1f} robot-minutes, {what}, writing to {where}"
-    )
+    minutes = runs[0].protocol.total_seconds / 60  # resolved for the world
+    up_to = "up to " if protocol.ends_from_spikes else ""
+    print(f"gridbot run: {up_to}{minutes:.1f} robot-minutes, {what}, writing to {where}")
     return _execute(runs, progress, done_line)
 
 

@@ -20,6 +20,17 @@ if TYPE_CHECKING:
 
 Strategy = Literal["wall_follow", "explore", "blind"]
 STRATEGIES = ("wall_follow", "explore", "blind")
+#: what may end a stage before its ``seconds`` (then a cap), read from the network's spikes
+#: (gridbot.experiment.loop.execute, docs/experiment.md, *The sized protocol*)
+UNTIL = ("time", "boundary_lap", "no_recruitment")
+#: the stage fields that a run's config.yaml leaves out while they have their default
+SIZED_FIELDS = {
+    "until": "time",
+    "quiet_s": 600.0,
+    "lap_new_share": 0.05,
+    "s_per_m2": 0.0,
+    "s_per_m": 0.0,
+}
 
 
 @dataclass(frozen=True)
@@ -35,6 +46,22 @@ class Stage:
     #: the strategy's parameters for this stage (e.g. ``{avoid_deg: 60}`` for ``blind``;
     #: names are checked against the strategy's fields when the run is built)
     params: dict[str, float | int | bool] = field(default_factory=dict, hash=False)
+    #: what ends the stage before ``seconds``, which is then its cap: ``time`` (the clock
+    #: alone), ``boundary_lap`` (``wall_follow``: a lap of the enclosing boundary, as the
+    #: follower reads it from spikes, has closed over known places: it recruited at most
+    #: ``lap_new_share`` of the place cells recruited by its end) or ``no_recruitment`` (no
+    #: place cell recruited for ``quiet_s``)
+    until: Literal["time", "boundary_lap", "no_recruitment"] = "time"
+    #: ``until: no_recruitment``: robot seconds without a recruitment that end the stage
+    quiet_s: float = 600.0
+    #: ``until: boundary_lap``: the most a closing lap may add to the map, as a share of
+    #: the place cells recruited by its end (a lap round new ground recruits them all)
+    lap_new_share: float = 0.05
+    #: the stage lasts (or is capped at) at least this many seconds per square metre of the
+    #: world's reachable area, and per metre of its outline (0: ``seconds`` alone); resolved
+    #: for the world when the run is built (:func:`sized_for`)
+    s_per_m2: float = 0.0
+    s_per_m: float = 0.0
 
     def __post_init__(self) -> None:
         where = f"Stage {self.name!r}"
@@ -65,6 +92,28 @@ class Stage:
                     f"{where}: params.{k} must be a number or true/false (got {v!r})"
                 )
         object.__setattr__(self, "params", dict(self.params))
+        if self.until not in UNTIL:
+            raise ValidationError(
+                f"{where}: until must be one of {list(UNTIL)} (got {self.until!r})"
+            )
+        if self.until == "boundary_lap" and self.strategy != "wall_follow":
+            raise ValidationError(
+                f"{where}: until: boundary_lap ends a wall_follow stage (the follower counts "
+                f"its laps); this stage's strategy is {self.strategy!r}: use until: time or "
+                f"no_recruitment"
+            )
+        for name in ("quiet_s", "lap_new_share", "s_per_m2", "s_per_m"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise ConfigTypeError(f"{where}: {name} must be a number (got {v!r})")
+            if v < 0 or (name == "quiet_s" and v <= 0):
+                raise ValidationError(
+                    f"{where}: {name} must be {'> 0' if name == 'quiet_s' else '>= 0'} (got {v})"
+                )
+            if name == "lap_new_share" and v > 1:
+                raise ValidationError(
+                    f"{where}: lap_new_share is a share of the place cells, at most 1 (got {v})"
+                )
 
 
 #: the named odometry conditions (``gridbot run --odometry NAME``)
@@ -204,13 +253,13 @@ class Protocol:
     @classmethod
     def named(cls, name: str) -> Protocol:
         """A preset by name: ``"paper"`` or ``"quick"``."""
-        presets = {"paper": cls.paper, "quick": cls.quick}
+        presets = {"paper": cls.paper, "quick": cls.quick, "sized": cls.sized}
         if name not in presets:
             from gridbot.errors import suggest
 
             raise ValidationError(
                 f"protocol: no preset {name!r}{suggest(name, presets)}; give 'paper', "
-                f"'quick' or a Protocol"
+                f"'quick', 'sized' or a Protocol"
             )
         return presets[name]()
 
@@ -228,12 +277,43 @@ class Protocol:
             progress_every_s=10.0,
         )
 
+    @classmethod
+    def sized(cls) -> Protocol:
+        """The paper's three stages, ended from the network's spikes and sized to the world
+        (opt-in; ``paper`` stays the default). Wall-follow until a lap of the enclosing
+        boundary closes over known places (recruiting at most 5 % of the place cells), at
+        most 30 min or 1 min per metre of outline; explore until no
+        place cell has been recruited for 10 min, at most 30 min or 30 s per m² of
+        reachable area; blind for 30 min or 30 s per m², whichever is longer. The lengths
+        are resolved for the world when the run is built (:func:`sized_for`)."""
+        return cls(
+            stages=(
+                Stage("wall_follow", 30 * 60.0, "wall_follow", until="boundary_lap", s_per_m=60.0),
+                Stage(
+                    "explore",
+                    30 * 60.0,
+                    "explore",
+                    until="no_recruitment",
+                    quiet_s=600.0,
+                    s_per_m2=30.0,
+                ),
+                Stage("blind", 30 * 60.0, "blind", vision=False, s_per_m2=30.0),
+            )  # fmt: skip
+        )
+
+    @property
+    def ends_from_spikes(self) -> bool:
+        """Whether a stage may end before its ``seconds`` (``until`` other than ``time``)."""
+        return any(s.until != "time" for s in self.stages)
+
     # ---- (de)serialisation ----------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["stages"] = [
-            {**s, "dead_sectors": [list(x) for x in s["dead_sectors"]]} for s in d["stages"]
-        ]
+            {k: [list(x) for x in v] if k == "dead_sectors" else v for k, v in s.items()
+             if not (k in SIZED_FIELDS and v == SIZED_FIELDS[k])}
+            for s in d["stages"]
+        ]  # fmt: skip
         return d
 
     @classmethod
@@ -323,46 +403,6 @@ def anchoring_for(connectome_config: Any, protocol: Protocol | None, real: bool 
     if anchoring is cfg.anchoring or (connectome_config is None and not anchoring.on):
         return connectome_config
     return dataclasses.replace(cfg, anchoring=anchoring)
-
-
-#: ``place.n_cells: auto``: place cells per metre of the reachable space's outline and per
-#: square metre of its area, and the margin over them (measured on the worlds suite, see
-#: docs/experiment.md: at most 6.5 PC0 per metre of outline but 10 round pillars, and 2.8
-#: PC1 per square metre)
-POOL_PER_M, POOL_PER_M2, POOL_MARGIN = 8.0, 3.0, 1.5
-
-
-def pool_for(maze: Any) -> tuple[int, float, float]:
-    """``(place cells, area m², outline m)``: the pool ``place.n_cells: auto`` gives a run
-    in ``maze``: max(the paper's 500, POOL_MARGIN x (POOL_PER_M x outline + POOL_PER_M2 x
-    area)), from the reachable free space (the robot's centre, 5 cm cells) and its outline
-    (its cells next to a wall), rounded up to a multiple of 100."""
-    from scipy import ndimage
-
-    from gridbot.connectome.sections import PAPER_POOL
-
-    res = 0.05
-    free = maze.free_space_mask(res, 0.0).mask
-    area = float(free.sum()) * res * res
-    outline = float((free & ~ndimage.binary_erosion(free, border_value=0)).sum()) * res
-    need = POOL_MARGIN * (POOL_PER_M * outline + POOL_PER_M2 * area)
-    return max(PAPER_POOL, int(math.ceil(need / 100.0)) * 100), area, outline
-
-
-def place_cells_for(connectome_config: Any, maze: Any):
-    """``connectome_config`` (None: the default) with ``place.n_cells: auto`` resolved for
-    ``maze`` (:func:`pool_for`); a pool of the paper's 500 stays ``auto`` (None stays
-    None), so the default maze's run is the paper's network as it was."""
-    from gridbot.connectome.config import ConnectomeConfig
-    from gridbot.connectome.sections import PAPER_POOL
-
-    cfg = connectome_config if connectome_config is not None else ConnectomeConfig()
-    if cfg.place.n_cells != "auto" or maze is None:
-        return connectome_config
-    n = pool_for(maze)[0]
-    if n == PAPER_POOL:
-        return connectome_config
-    return dataclasses.replace(cfg, place=dataclasses.replace(cfg.place, n_cells=n))
 
 
 def depth_noise_for(protocol: Protocol):

@@ -202,7 +202,8 @@ def prepare(
     :func:`~gridbot.experiment.loop.replay.run_open_loop` but ``out``. ``config``:
     ``(ConnectomeConfig, its dict)`` from ``--config``, or None."""
     from gridbot.experiment.loop.replay import resample
-    from gridbot.experiment.protocol import anchoring_for, place_cells_for
+    from gridbot.experiment.protocol import anchoring_for
+    from gridbot.experiment.sizing import place_cells_for
     from gridbot.export.bag import read_bag
     from gridbot.export.frames import compose, inverse
     from gridbot.world import Maze, Pose

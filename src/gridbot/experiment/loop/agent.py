@@ -28,9 +28,9 @@ from gridbot.experiment.protocol import (
     Stage,
     anchoring_for,
     depth_noise_for,
-    place_cells_for,
     scan_for,
 )
+from gridbot.experiment.sizing import place_cells_for
 from gridbot.seeding import derive_int
 
 

@@ -28,6 +28,8 @@ def execute_runs(
     Ctrl-C stops every run cleanly (each can be resumed). ``report=False`` (benchmarks)
     leaves the recordings without reports; ``threads`` caps the compiled batch's threads."""
     r0 = runs[0]
+    if len(runs) > 1 and r0.protocol.ends_from_spikes:  # each run's stages end on its own
+        return _one_by_one(runs, progress, report, threads)
     for r in runs:
         r._begin()
     timing = [(r.stage_ticks, r.protocol.checkpoint_every_s, r.protocol.weight_snapshot_every_s,
@@ -41,6 +43,7 @@ def execute_runs(
     every_ck = max(1, int(round(proto.checkpoint_every_s / dt)))
     every_w = max(1, int(round(proto.weight_snapshot_every_s / dt)))
     every_p = max(1, int(round(proto.progress_every_s / dt)))
+    every_e = max(1, int(round(END_CHECK_S / dt)))
     bar = _Progress(runs) if progress else None
     status = "complete"
     t_wall = time.perf_counter()
@@ -62,10 +65,11 @@ def execute_runs(
                     compiled[i].enter(k)
                 else:
                     r.agent.enter_stage(stage)
+            due = (every_w, every_p, every_ck) + ((every_e,) if stage.until != "time" else ())
             while r0.tick < end:
                 tick = r0.tick
                 if compiled is not None:  # up to the next tick where something is due
-                    stop = min(end, *(tick - tick % e + e for e in (every_w, every_p, every_ck)))
+                    stop = min(end, *(tick - tick % e + e for e in due))
                     if stop_after is not None:
                         stop = min(stop, max(stop_after, tick + 1))
                     r0._step_compiled(compiled, stop, threads)
@@ -73,6 +77,11 @@ def execute_runs(
                     for r in runs:
                         reference_tick(r, k, stage)
                 tick = r0.tick
+                if stage.until != "time" and tick % every_e == 0 and tick < end:
+                    why = stage_over(r0, k, stage, sum(r0.stage_ticks[:k]))
+                    if why is not None:  # ended from spikes: the next stages move up
+                        r0.end_stage(k, why)
+                        end = tick
                 if tick % every_w == 0:
                     for r in runs:
                         r.recording.snapshot_weights(r.agent.brain, tick)
@@ -88,6 +97,8 @@ def execute_runs(
                 if stop_after is not None and tick >= stop_after:
                     raise KeyboardInterrupt
             for r in runs:  # the learned network at the end of each stage
+                if r.stage_ended[k] is None:
+                    r.end_stage(k, "time")
                 r.save_map(stage.name)
     except KeyboardInterrupt:
         status = "interrupted"
@@ -97,6 +108,60 @@ def execute_runs(
             bar.update(r0.stage_at(max(r0.tick - 1, 0))[1])
             bar.close()
     return [r._finish(status, report) for r in runs]
+
+
+#: robot seconds between two readings of a stage's ``until`` (its end, read from spikes)
+END_CHECK_S = 1.0
+
+
+def stage_over(run: Any, k: int, stage: Any, start: int) -> str | None:
+    """Whether stage ``k`` (begun at tick ``start``) is over before its cap: its ``until``
+    when the network's spikes say so, else None. ``boundary_lap``: the wall-follower has
+    closed a lap of the enclosing boundary (its count of them, kept from the place and
+    rotation cells' spikes, :func:`~gridbot.experiment.decision.wall_follow._lap`) that
+    recruited at most ``lap_new_share`` of the PCs recruited by then: a lap over places
+    already known (the first lap, or one that went round part of the boundary only,
+    recruits on new ground);
+    ``no_recruitment``: no place cell has been recruited (a relay's spike taking a free
+    PC, the recruitment log) for ``quiet_s``, counted from the stage's start."""
+    from gridbot.experiment.decision.base import S_BOUNDARY_LAPS
+
+    events = run.agent.brain.recruitment.events
+    if stage.until == "boundary_lap":
+        mark = run.stage_mark
+        if mark is None or mark["stage"] != k:  # the stage's first reading
+            mark = run.stage_mark = {"stage": k, "laps": 0, "pcs": len(events)}
+        laps = int(run.strategies[k].st[S_BOUNDARY_LAPS])
+        if laps <= mark["laps"]:
+            return None
+        new = len(events) - mark["pcs"]  # recruited since the last lap closed
+        if new <= stage.lap_new_share * len(events):
+            return "boundary_lap"
+        mark["laps"], mark["pcs"] = laps, len(events)
+        return None
+    if stage.until == "no_recruitment":
+        last = max(start, events[-1][0] if events else 0)
+        quiet = int(round(stage.quiet_s / run.dt))
+        return "no_recruitment" if run.tick - last >= quiet else None
+    return None
+
+
+def _one_by_one(runs: list[Any], progress: bool, report: bool, threads: int | None) -> list[dict]:
+    """Runs whose stages end from spikes, one after the other (a batch steps its robots
+    through the same stages together). After a Ctrl-C the runs not yet run are written at
+    their start, so that ``--resume`` of the batch folder continues every one."""
+    reps: list[dict] = []
+    for i, r in enumerate(runs):
+        r.say_stopped, r.resume_folder = True, runs[0].resume_folder
+        reps.append(execute_runs([r], progress, report, threads)[0])
+        if reps[-1].get("status") != "complete":
+            for rest in runs[i + 1 :]:
+                rest._begin()
+                rest.checkpoint()
+                rest.recording.rec.close()
+                reps.append({"status": "interrupted", "tick": 0})
+            break
+    return reps
 
 
 def _warn_full_pools(runs: list[Any], warned: set[int], bar: Any) -> None:
@@ -151,6 +216,7 @@ class _Progress:
             f"collisions {sum(sum(r.counters.collisions.values()) for r in runs)}",
             refresh=False,
         )
+        self.bar.total = round(run.total_ticks * run.dt / 60, 2)  # a stage may end early
         self.bar.update(round(robot_s / 60, 2) - self.bar.n)
 
     def close(self) -> None:

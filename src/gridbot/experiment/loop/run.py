@@ -45,12 +45,14 @@ class Run:
         stop_after_ticks: int | None = None,
     ) -> None:
         from gridbot.connectome.config import ConnectomeConfig
-        from gridbot.experiment.protocol import anchoring_for, place_cells_for
+        from gridbot.experiment.protocol import anchoring_for
+        from gridbot.experiment.sizing import place_cells_for, sized_for
 
-        # anchoring.enabled: auto, resolved from the odometry, and place.n_cells: auto, from
-        # the world (and recorded so)
+        # anchoring.enabled: auto, resolved from the odometry, place.n_cells: auto and the
+        # stages' s_per_m2 / s_per_m from the world (and recorded so)
         connectome_config = anchoring_for(connectome_config, protocol)
         connectome_config = place_cells_for(connectome_config, maze)
+        protocol = sized_for(protocol, maze)
         self.out = Path(out_dir)
         self.maze = maze
         self.protocol = protocol
@@ -65,6 +67,10 @@ class Run:
         self.dt = TICK_S
         self.stage_ticks = [int(round(s.seconds / self.dt)) for s in protocol.stages]
         self.total_ticks = sum(self.stage_ticks)
+        #: what ended each stage (None: not yet): "time", or its ``until`` read from spikes
+        self.stage_ended: list[str | None] = [None] * len(protocol.stages)
+        #: what a stage's ``until: boundary_lap`` has read so far (execute.stage_over)
+        self.stage_mark: dict | None = None
         cfg = connectome_config or ConnectomeConfig()
         self.strategies: list[Strategy] = [  # first: a bad strategy parameter fails fast
             make_strategy(
@@ -132,18 +138,41 @@ class Run:
 
         recording = RunRecording(Recorder(self.out / RECORDING, "w"),
                                  scans=self.protocol.record_scan)  # fmt: skip
-        stages = [{"name": s.name, "ticks": n}
-                  for s, n in zip(self.protocol.stages, self.stage_ticks, strict=True)]  # fmt: skip
         rays = np.degrees(self.agent.base.ray_angles)
-        attrs = {"seed": self.seed, "dt": self.dt, "stages": json.dumps(stages),
+        attrs = {"seed": self.seed, "dt": self.dt, "stages": self._stages_attr(),
                  "ray_angles_deg": json.dumps(rays.tolist())}  # fmt: skip
         recording.declare(self.agent.brain, attrs, n_rays=rays.size)
         return recording
+
+    def _stages_attr(self) -> str:
+        """The recording's ``stages``: the ticks of each stage (planned, or as it ended) and,
+        once a stage may end from spikes, what ended it."""
+        import json
+
+        stages = [{"name": s.name, "ticks": n}
+                  for s, n in zip(self.protocol.stages, self.stage_ticks, strict=True)]  # fmt: skip
+        if self.protocol.ends_from_spikes:
+            for d, ended in zip(stages, self.stage_ended, strict=True):
+                d["ended"] = ended
+        return json.dumps(stages)
+
+    def end_stage(self, k: int, why: str) -> None:
+        """End stage ``k`` now (``why``: what ended it): the stages after it move up, and
+        the recording says how long it lasted."""
+        if why != "time":
+            self.stage_ticks[k] = self.tick - sum(self.stage_ticks[:k])
+            self.total_ticks = sum(self.stage_ticks)
+        self.stage_ended[k] = why
+        if self.protocol.ends_from_spikes:
+            self.recording.rec.attrs()["stages"] = self._stages_attr()
 
     # ---- checkpoints ------------------------------------------------------------------------
     def _state(self) -> dict:
         return {
             "tick": self.tick,
+            "stage_ticks": list(self.stage_ticks),
+            "stage_ended": list(self.stage_ended),
+            "stage_mark": self.stage_mark,
             "agent": self.agent.get_state(),
             "strategies": [s.get_state() for s in self.strategies],
             "counters": self.counters,
@@ -172,6 +201,8 @@ class Run:
         run.recording = RunRecording(Recorder(run.out / RECORDING, "a"),
                                      scans=run.protocol.record_scan)  # fmt: skip
         run.recording.rec.truncate(state["recorder"], keep_snapshots_before=run.tick)
+        if run.protocol.ends_from_spikes:  # the stages as they stood at the checkpoint
+            run.recording.rec.attrs()["stages"] = run._stages_attr()
         return run
 
     @classmethod
@@ -184,6 +215,11 @@ class Run:
         cc = data.connectome_config  # a folder without one ran the paper's network
         run = cls(out, data.maze, data.protocol, data.seed, cc, progress=progress)
         run.tick = run.checkpoint_tick = state["tick"]
+        if "stage_ticks" in state:  # stages ended from spikes (checkpoints since 2026-12-24)
+            run.stage_ticks = [int(n) for n in state["stage_ticks"]]
+            run.total_ticks = sum(run.stage_ticks)
+            run.stage_ended = list(state["stage_ended"])
+            run.stage_mark = state.get("stage_mark")
         run.agent.set_state(state["agent"])
         for strat, s in zip(run.strategies, state["strategies"], strict=True):
             strat.set_state(s)

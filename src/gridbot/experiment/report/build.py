@@ -116,6 +116,8 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
             {
                 "name": st.name,
                 "seconds": (sp.stop - sp.start) * data.dt,
+                # what ended it, when a stage may end from spikes (protocol: sized)
+                **({"ended": sp.ended} if data.protocol.ends_from_spikes else {}),
                 "strategy": st.strategy,
                 "vision": st.vision,
                 **path,

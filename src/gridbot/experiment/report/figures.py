@@ -90,9 +90,10 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
 
     # (c) BC maps with vision (spikes during vision stages) and from recall (weights)
     grid = data.free_points(GRID_M)
-    recalled = data.border_cells_at(grid)
+    recalled, goal_recall = data.recalled_at(grid)  # (c) and (d): the PCs' firing once
     n_bc = recalled.shape[1]
-    bt, bi = data.spikes("bc")
+    read = data.spikes_of(["bc", "goalc"])  # one pass over a long run's spikes
+    bt, bi = read["bc"]
     b_vis = vision[stage[np.minimum(bt, n - 1)]]
     fig = Figure(figsize=(15, 8), layout="constrained")
     axes = fig.subplots(2, len(DIRECTIONS), sharex=True, sharey=True)
@@ -122,8 +123,7 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
     axes = fig.subplots(1, 3, sharex=True, sharey=True)
     for ax in axes:
         plot_maze(maze, ax=ax, dimensions=False, start=False)
-    goal_recall = data.goal_cells_at(grid)
-    gt, gi = data.spikes("goalc")
+    gt, gi = read["goalc"]
     g_vis = vision[stage[np.minimum(gt, n - 1)]]
     for c in range(goal_recall.shape[1]):
         colour = GOAL_COLOURS[c % len(GOAL_COLOURS)]

@@ -95,6 +95,13 @@ class LearnedNetwork:
 
         return decode.goal_recall(self.brain.conn, self.brain.sim, points)
 
+    def recalled_at(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(border_cells_at, goal_cells_at)`` of ``points``, the PCs' firing computed
+        once (a large world's grid is costly)."""
+        from gridbot.connectome import decode
+
+        return decode.recall(self.brain.conn, self.brain.sim, points)
+
     def free_points(self, resolution: float = 0.05) -> np.ndarray:
         """Cell centres of the reachable free space (where the robot's centre can be)."""
         from gridbot.experiment.scoring.metrics import free_points

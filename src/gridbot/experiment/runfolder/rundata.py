@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property
@@ -56,6 +56,9 @@ class StageSpan:
     stop: int
     vision: bool
     strategy: str
+    #: what ended it: ``time`` or the stage's ``until``, read from spikes (None: not said,
+    #: a run whose stages all end on time; or not ended yet)
+    ended: str | None = None
 
 
 class RunData(LearnedNetwork):
@@ -234,7 +237,7 @@ class RunData(LearnedNetwork):
         for s in json.loads(self._attrs["stages"]):
             st = by_name[s["name"]]
             spans.append(StageSpan(s["name"], start, start + int(s["ticks"]), st.vision,
-                                   st.strategy))  # fmt: skip
+                                   st.strategy, s.get("ended")))  # fmt: skip
             start += int(s["ticks"])
         return spans
 
@@ -336,15 +339,23 @@ class RunData(LearnedNetwork):
         """``(ticks, cells)`` of the spikes in ticks ``[start, stop)``: of population
         ``layer`` (cells indexed within it), or of the whole network (``None``). Read in
         chunks: a 3-hour run holds ~10^8 spikes."""
-        if layer is not None and layer not in self.layers:
-            from gridbot.errors import suggest
+        return self.spikes_of([layer], start, stop)[layer]
 
-            raise ValidationError(
-                f"RunData.spikes: no layer {layer!r}{suggest(layer, self.layers)}; "
-                f"layers are {list(self.layers)}"
-            )
-        lo, hi = self.layers[layer] if layer is not None else (0, None)
-        ticks, cells = [], []
+    def spikes_of(
+        self, layers: Sequence[str | None], start: int = 0, stop: int | None = None
+    ) -> dict[str | None, tuple[np.ndarray, np.ndarray]]:
+        """:meth:`spikes` of several ``layers`` in one pass over the recording (a long
+        run's spikes take seconds to read)."""
+        for layer in layers:
+            if layer is not None and layer not in self.layers:
+                from gridbot.errors import suggest
+
+                raise ValidationError(
+                    f"RunData.spikes: no layer {layer!r}{suggest(layer, self.layers)}; "
+                    f"layers are {list(self.layers)}"
+                )
+        spans = {layer: self.layers[layer] if layer is not None else None for layer in layers}
+        parts: dict = {layer: ([], []) for layer in layers}
         with self._file() as f:
             t_ds = f[LAYOUT["spikes"] + "/tick"]
             i_ds = f[LAYOUT["spikes"] + "/index"]
@@ -353,14 +364,22 @@ class RunData(LearnedNetwork):
             for c in range(a, b, _CHUNK):
                 t = t_ds[c : min(c + _CHUNK, b)]
                 i = i_ds[c : min(c + _CHUNK, b)]
-                if layer is not None:
+                for layer, span in spans.items():
+                    if span is None:
+                        parts[layer][0].append(t)
+                        parts[layer][1].append(i)
+                        continue
+                    lo, hi = span
                     keep = (i >= lo) & (i < hi)
-                    t, i = t[keep], i[keep] - lo
-                ticks.append(t)
-                cells.append(i)
-        if not ticks:
-            return np.zeros(0, np.int64), np.zeros(0, np.int32)
-        return np.concatenate(ticks), np.concatenate(cells)
+                    parts[layer][0].append(t[keep])
+                    parts[layer][1].append(i[keep] - lo)
+        out = {}
+        for layer, (ticks, cells) in parts.items():
+            if not ticks:
+                out[layer] = (np.zeros(0, np.int64), np.zeros(0, np.int32))
+            else:
+                out[layer] = (np.concatenate(ticks), np.concatenate(cells))
+        return out
 
     def scans(self, start: int = 0, stop: int | None = None):
         """``(ticks (f,), ranges (f, n_rays) float32, colours (f, n_rays) int8)`` of the

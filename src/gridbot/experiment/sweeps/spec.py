@@ -2,7 +2,8 @@
 
 A spec file::
 
-    protocol: quick                       # 'paper', 'quick' or a mapping as in --config's
+    protocol: quick                       # 'paper', 'quick', 'sized' or a mapping as in
+                                          # --config's
     connectome: {place: {n_cells: 400}}   # optional base connectome (any ConnectomeConfig field)
     worlds: [default, mazes/t.yaml]       # 'default' (the double T-maze) or world files,
                                           # relative to the spec file; or {label: file}
@@ -25,6 +26,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -239,8 +241,8 @@ def _protocol(given: Any, where: str) -> tuple[Any, dict]:
     except TypeError as exc:
         raise ConfigTypeError(f"{where}: protocol: {exc}") from None
     raise ConfigTypeError(
-        f"{where}: protocol must be 'paper', 'quick' or a mapping as in the protocol: section "
-        f"of `gridbot run --config` (got {given!r})"
+        f"{where}: protocol must be 'paper', 'quick', 'sized' or a mapping as in the protocol: "
+        f"section of `gridbot run --config` (got {given!r})"
     )
 
 
@@ -272,8 +274,8 @@ def _worlds(given: Any, where: str, base_dir: Path) -> tuple[tuple[str, str | No
             out.append((str(label), None))
             continue
         path = (base_dir / file).resolve()
-        try:
-            Maze.from_yaml(path)
+        try:  # its size is checked by the run against its connectome's place code
+            Maze.from_yaml(path, max_extent=math.inf)
         except GridbotError as exc:
             raise ValidationError(f"{where}: worlds: {file!r}: {exc}") from None
         out.append((str(label), str(path)))
