@@ -127,6 +127,7 @@ class WallFollow(Strategy):
     lap_turn_deg: float = 300.0
     lap_give_up_deg: float = 720.0
     lap_min_m: float = 3.0
+    stuck_ticks: int = 1000
 
     def _lap(self, act: Activity, side: int) -> bool:
         """Whether a lap round an obstacle closed and the robot leaves it."""
@@ -178,11 +179,17 @@ class WallFollow(Strategy):
         if "d" not in s:
             d0 = heading_direction(act.heading_deg, self.n_directions)
             s.update(d=d0, mode="seek", t=0, lost=0, seen_t=0, lap_pc=-1, lap_turn=0,
-                     obstacle_laps=0, boundary_laps=0, lap_moved=0, short_laps=0)  # fmt: skip
+                     obstacle_laps=0, boundary_laps=0, lap_moved=0, short_laps=0, still=0,
+                     escapes=0)  # fmt: skip
         s["t"] += 1
         s["seen_t"] += 1
         side = self._adapt_side(act)
         d, n = s["d"], self.n_directions
+        s["still"] = 0 if act.moved else s["still"] + 1
+        if 0 < self.stuck_ticks <= s["still"]:  # no forward step for long: turn away
+            s.update(d=(d - side) % n, mode="follow", t=0, lost=0, still=0)
+            s["escapes"] += 1
+            return Decision(_one_hot(s["d"], n), self.recruit)
         if s["mode"] == "seek":  # go straight until a wall blocks, then put it on the side
             if self._silent_for(act, d) >= self.blocked_ticks:
                 s.update(d=(d - side) % n, mode="follow", t=0, lost=0)

@@ -69,12 +69,12 @@ def test_explore_recruit_drive_pulses():
     assert Explore(seed=0, recruit_every=1).decide(_act(7)).recruit == 1.0  # always on
 
 
-def _wf_act(tick, *, sdc_dir, near_left=False, near_right=False, pc0=True):
+def _wf_act(tick, *, sdc_dir, near_left=False, near_right=False, pc0=True, moved=False):
     sdc = np.zeros(8, bool)
     sdc[sdc_dir] = True
     return Activity(tick=tick, sdc=sdc, bc=np.zeros(36, bool), pc0_active=pc0,
                     pc1_active=False, pc_recruited=False, border_near=near_left or near_right,
-                    lmc=True, near_left=near_left, near_right=near_right,
+                    lmc=True, near_left=near_left, near_right=near_right, moved=moved,
                     heading=lambda: 90.0)  # fmt: skip
 
 
@@ -225,3 +225,24 @@ def test_strategies_take_the_connectomes_step_directions():
     assert dec.drive.shape == (16,) and int(np.argmax(dec.drive)) == 4  # 90° = step 4 of 16
     with pytest.raises(ValidationError, match="step.n_directions"):
         make_strategy("explore", 0, n_directions=6)
+
+
+def test_wall_follow_turns_away_when_it_has_not_stepped_forward_for_long():
+    """A follower whose driven direction keeps firing but that never steps forward (no
+    forward speed-cell spike: turning in place between two directions, as once for
+    4.6 hours in the warehouse) turns away from the wall side after ``stuck_ticks``,
+    as at an inner corner; a robot that moves never does."""
+    from gridbot.experiment.decision import WallFollow
+
+    wf = WallFollow(seed=0, stuck_ticks=200)
+    d = _dir(wf.decide(_wf_act(0, sdc_dir=2)))
+    side = wf.state["side"]
+    for t in range(1, 199):
+        assert _dir(wf.decide(_wf_act(t, sdc_dir=d))) == d
+    assert _dir(wf.decide(_wf_act(199, sdc_dir=d))) == (d - side) % 8
+    assert wf.state["escapes"] == 1 and wf.state["mode"] == "follow"
+    moving = WallFollow(seed=0, stuck_ticks=200)
+    d = _dir(moving.decide(_wf_act(0, sdc_dir=2)))
+    for t in range(1, 400):
+        moving.decide(_wf_act(t, sdc_dir=d, moved=True))
+    assert moving.state["escapes"] == 0

@@ -15,8 +15,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle, Patch, PathPatch
-from matplotlib.path import Path
+from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import MaxNLocator
 
 from gridbot.errors import ValidationError
@@ -171,7 +170,7 @@ def plot_raster(
         row = h / n
         y = base + (np.asarray(i) + 0.5) * row
         half = max(0.4 * row, least / 2)
-        _marks(ax, t0 + np.asarray(t, float) * dt, y, half, f"C{k % 10}")
+        ax.vlines(t0 + np.asarray(t) * dt, y - half, y + half, lw=0.6, color=f"C{k % 10}")
         ticks.append(base + h / 2)
         labels.append(f"{name} ({n})")
         base += h
@@ -183,20 +182,6 @@ def plot_raster(
     ax.set_ylabel("layer (cells)")
     ax.set_title(title, fontsize=10)
     return ax
-
-
-def _marks(ax: Axes, x: np.ndarray, y: np.ndarray, half: float, colour: str) -> None:
-    """Vertical marks ``y +- half`` at ``x``, drawn as one path (as ``vlines`` draws them,
-    without an object per spike: a large world's window holds millions)."""
-    if x.size == 0:
-        return
-    verts = np.empty((2 * x.size, 2))
-    verts[0::2, 0] = verts[1::2, 0] = x
-    verts[0::2, 1], verts[1::2, 1] = y - half, y + half
-    codes = np.tile(np.array([Path.MOVETO, Path.LINETO], np.uint8), x.size)
-    ax.add_patch(PathPatch(Path(verts, codes), fill=False, lw=0.6, edgecolor=colour))
-    ax.update_datalim(verts)
-    ax.autoscale_view()
 
 
 def plot_recruitment(recruit_ticks, types, dt: float, stages: Sequence[StageTimes],

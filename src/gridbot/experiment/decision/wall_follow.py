@@ -31,9 +31,11 @@ from gridbot.experiment.decision.base import (
     P_PROBE_AFTER,
     P_RECRUIT,
     P_SPIKE_M,
+    P_STUCK,
     P_VISION,
     S_BOUNDARY_LAPS,
     S_D,
+    S_ESCAPES,
     S_INIT,
     S_LAP_MOVED,
     S_LAP_PC,
@@ -47,6 +49,7 @@ from gridbot.experiment.decision.base import (
     S_SEEN_T,
     S_SHORT_LAPS,
     S_SIDE,
+    S_STILL,
     S_T,
     Strategy,
     _heading_direction,
@@ -81,6 +84,12 @@ def wall_follow_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             side = -side
     st[S_SIDE] = side
     d = st[S_D]
+    st[S_STILL] = 0 if act[A_MOVED] else st[S_STILL] + 1
+    if 0 < p[P_STUCK] <= st[S_STILL]:  # no forward step for long: turn away, as at a corner
+        st[S_D], st[S_MODE], st[S_T], st[S_LOST], st[S_STILL] = (d - side) % n, FOLLOW, 0, 0, 0
+        st[S_ESCAPES] += 1
+        drive[st[S_D] % n] = DRIVE
+        return p[P_RECRUIT]
     if st[S_MODE] == SEEK:  # go straight until a wall blocks, then put it on the side
         if _silent_for(st, sdc, d) >= blocked:
             st[S_D], st[S_MODE], st[S_T], st[S_LOST] = (d - side) % n, FOLLOW, 0, 0
@@ -198,13 +207,20 @@ class WallFollow(Strategy):
     #: a lap of the enclosing boundary is at least this long (m); a shorter one is a loop
     #: the follower is trapped in, and is left like an obstacle's
     lap_min_m: float = 3.0
+    #: this many ticks without a forward speed-cell spike (the robot turning in place
+    #: between two step directions, or blocked all round) and the follower turns away
+    #: from the wall side, as at an inner corner (``escapes`` in the state; 0: never).
+    #: A corner takes under 5 s; in the 30 m warehouse the follower once turned in place
+    #: for 4.6 hours
+    stuck_ticks: int = 1000
 
     rule: ClassVar = staticmethod(wall_follow_rule)
     KIND: ClassVar[int] = KIND_WALL_FOLLOW
     MODES: ClassVar[tuple[str, ...]] = ("seek", "follow", "probe")
     KEYS: ClassVar[tuple[str, ...]] = ("d", "t", "lost", "seen_t", "seen_l", "seen_r", "side",
                                        "moved", "lap_pc", "lap_turn", "obstacle_laps",
-                                       "boundary_laps", "lap_moved", "short_laps")  # fmt: skip
+                                       "boundary_laps", "lap_moved", "short_laps",
+                                       "still", "escapes")  # fmt: skip
 
     def params(self) -> np.ndarray:
         p = super().params()
@@ -213,4 +229,5 @@ class WallFollow(Strategy):
         p[P_ADAPT_AFTER], p[P_ADAPT_MIN] = self.adapt_after, self.adapt_min
         p[P_LEAVE], p[P_LAP_DEG] = float(self.leave_obstacles), self.lap_turn_deg
         p[P_LAP_GIVE_UP], p[P_LAP_MIN_M] = self.lap_give_up_deg, self.lap_min_m
+        p[P_STUCK] = self.stuck_ticks
         return p
