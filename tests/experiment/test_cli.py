@@ -253,7 +253,8 @@ def test_a_world_larger_than_the_grid_code_is_refused_before_anything_is_made(tm
     assert "connectome.grid.spacings [0.25, 0.7, 1.0, 7.0]" in err and "35" not in err
     assert "place fields repeat every 7 m" in err and "place.layer_weights" in err
     assert not out.exists()
-    five = {"grid": {"spacings": [0.25, 0.7, 1.0, 7.0, 35.0]},
-            "place": {"layer_weights": [0, 0.2, 0.2, 0.6, 0]}}  # fmt: skip
+    # (the default five spacings written out keep the gate: turned off here by name)
+    five = {"grid": {"spacings": [0.25, 0.7, 1.0, 7.0, 35.0], "n_side": 10},
+            "place": {"layer_weights": [0, 0.2, 0.2, 0.6, 0], "gate_layer": None}}  # fmt: skip
     cfg = ConnectomeConfig.from_dict(five)
     assert Connectome(cfg).unique_range() == 35.0 and Connectome(cfg).place_range() == 7.0
