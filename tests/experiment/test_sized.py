@@ -153,3 +153,18 @@ def test_bad_stage_ends_are_refused(stage, message):
     with pytest.raises((ValidationError, TypeError)) as exc:
         Protocol.from_dict(doc, where="run.yaml: protocol")
     assert message in str(exc.value) and "run.yaml: protocol" in str(exc.value)
+
+
+def test_the_command_line_names_the_sized_preset():
+    """``gridbot run --protocol sized`` runs the preset (resolved for the world by the
+    run); ``--protocol paper`` is the default's."""
+    import argparse
+
+    from gridbot.experiment.cli import add_arguments, protocol_and_config
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    protocol, _ = protocol_and_config(parser.parse_args(["--protocol", "sized"]))
+    assert protocol == Protocol.sized() and protocol.ends_from_spikes
+    protocol, _ = protocol_and_config(parser.parse_args([]))
+    assert protocol == Protocol.paper() and not protocol.ends_from_spikes
