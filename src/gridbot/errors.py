@@ -10,6 +10,7 @@ import difflib
 from collections.abc import Iterable
 from os import PathLike
 from pathlib import Path
+from typing import Any
 
 
 class GridbotError(Exception):
@@ -51,6 +52,14 @@ def check_keys(where: str, given: Iterable[str], allowed: Iterable[str]) -> None
                 f"{where}: unknown key {key!r}{suggest(key, allowed)}; "
                 f"allowed keys are {sorted(allowed)}"
             )
+
+
+def check_positive(args: Any, names: Iterable[str]) -> None:
+    """Raise :class:`ValidationError` for the first command-line option of ``names`` (the
+    attributes of ``args``) that is not a number above 0, naming it as ``--name``."""
+    for name in names:
+        if not getattr(args, name) > 0:
+            raise ValidationError(f"--{name} {getattr(args, name)}: must be > 0")
 
 
 def yaml_problem(exc: Exception) -> str:

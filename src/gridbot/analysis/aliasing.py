@@ -100,11 +100,9 @@ def main(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from gridbot.connectome import Connectome, ConnectomeConfig
-    from gridbot.errors import ValidationError
+    from gridbot.errors import ValidationError, check_positive
 
-    for name in ("size", "rows", "far"):
-        if not getattr(args, name) > 0:
-            raise ValidationError(f"--{name} {getattr(args, name)}: must be > 0")
+    check_positive(args, ("size", "rows", "far"))
     if args.out and Path(args.out).exists():
         raise ValidationError(f"--out {args.out}: the file exists; give a new name")
     found = {}

@@ -117,11 +117,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from gridbot.errors import ValidationError
+    from gridbot.errors import ValidationError, check_positive
 
-    for name in ("size", "resolution", "far"):
-        if not getattr(args, name) > 0:
-            raise ValidationError(f"--{name} {getattr(args, name)}: must be > 0")
+    check_positive(args, ("size", "resolution", "far"))
     if args.learn < 1:
         raise ValidationError(f"--learn {args.learn}: must be >= 1")
     rows = evaluate(args.size, args.learn, args.seed, args.resolution, args.far)

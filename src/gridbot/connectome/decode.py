@@ -242,30 +242,32 @@ def pc_types(conn: Connectome, sim: Simulator) -> np.ndarray:
     return out
 
 
-def _recall(conn: Connectome, sim: Simulator, positions, proj: str, threshold: float) -> np.ndarray:
+def _recall(conn: Connectome, sim: Simulator, positions, projections) -> list[np.ndarray]:
+    """Per ``(projection, threshold)``: which of its targets fire from PC input alone at
+    ``positions``, the learned PCs' firing computed once for all."""
     used = learned_cells(conn, sim)  # a free PC never fires: its rows add nothing
-    fire = _fires(conn, sim, positions, used)
-    return fire.astype(float) @ sim.weights(proj, writable=False)[used] >= threshold
+    fire = _fires(conn, sim, positions, used).astype(float)
+    return [fire @ sim.weights(proj, writable=False)[used] >= threshold
+            for proj, threshold in projections]  # fmt: skip
 
 
 def bc_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
     """``(k, n_bc)``: which BC fire from PC input alone (vision off) at ``positions``."""
-    return _recall(conn, sim, positions, "pc_bc", conn.config.border.threshold)
+    return _recall(conn, sim, positions, [("pc_bc", conn.config.border.threshold)])[0]
 
 
 def goal_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
     """``(k, n_goal)``: which GoalC fire from PC input alone at ``positions``."""
-    return _recall(conn, sim, positions, "pc_goalc", conn.config.goal.threshold)
+    return _recall(conn, sim, positions, [("pc_goalc", conn.config.goal.threshold)])[0]
 
 
 def recall(
     conn: Connectome, sim: Simulator, positions: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(bc_recall, goal_recall)`` at ``positions``, the place cells' firing computed once."""
-    used = learned_cells(conn, sim)
-    fire = _fires(conn, sim, positions, used).astype(float)
-    bc = fire @ sim.weights("pc_bc", writable=False)[used] >= conn.config.border.threshold
-    goal = fire @ sim.weights("pc_goalc", writable=False)[used] >= conn.config.goal.threshold
+    cfg = conn.config
+    projections = [("pc_bc", cfg.border.threshold), ("pc_goalc", cfg.goal.threshold)]
+    bc, goal = _recall(conn, sim, positions, projections)
     return bc, goal
 
 

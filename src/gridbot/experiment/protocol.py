@@ -23,14 +23,6 @@ STRATEGIES = ("wall_follow", "explore", "blind")
 #: what may end a stage before its ``seconds`` (then a cap), read from the network's spikes
 #: (gridbot.experiment.loop.execute, docs/experiment.md, *The sized protocol*)
 UNTIL = ("time", "boundary_lap", "no_recruitment")
-#: the stage fields that a run's config.yaml leaves out while they have their default
-SIZED_FIELDS = {
-    "until": "time",
-    "quiet_s": 600.0,
-    "lap_new_share": 0.05,
-    "s_per_m2": 0.0,
-    "s_per_m": 0.0,
-}
 
 
 @dataclass(frozen=True)
@@ -114,6 +106,12 @@ class Stage:
                 raise ValidationError(
                     f"{where}: lap_new_share is a share of the place cells, at most 1 (got {v})"
                 )
+
+
+#: the stage fields that a run's config.yaml leaves out while they have their default (a
+#: protocol without stages that end from spikes is recorded as before they existed)
+_SIZED = ("until", "quiet_s", "lap_new_share", "s_per_m2", "s_per_m")
+SIZED_FIELDS = {f.name: f.default for f in fields(Stage) if f.name in _SIZED}
 
 
 #: the named odometry conditions (``gridbot run --odometry NAME``)
@@ -252,7 +250,7 @@ class Protocol:
 
     @classmethod
     def named(cls, name: str) -> Protocol:
-        """A preset by name: ``"paper"`` or ``"quick"``."""
+        """A preset by name: ``"paper"``, ``"quick"`` or ``"sized"``."""
         presets = {"paper": cls.paper, "quick": cls.quick, "sized": cls.sized}
         if name not in presets:
             from gridbot.errors import suggest
@@ -298,7 +296,7 @@ class Protocol:
                     s_per_m2=30.0,
                 ),
                 Stage("blind", 30 * 60.0, "blind", vision=False, s_per_m2=30.0),
-            )  # fmt: skip
+            )
         )
 
     @property
