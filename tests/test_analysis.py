@@ -3,6 +3,7 @@ of the shipped default configuration and through the command line."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from gridbot.analysis import fields, map_ceiling
@@ -118,3 +119,30 @@ def test_the_range_check_finds_todays_aliases_and_a_gate_that_removes_them():
                         for key in ("no gate", "20 x 20"))  # fmt: skip
         assert today["aliased"] == 1.0 and 6.0 < today["farthest_m"] < 21.3
         assert gated["aliased"] == 0.0 and gated["field_cut"] == 0.0
+
+
+def test_band_splits_what_the_report_misses(finished_run, tmp_path, capsys):
+    from gridbot.analysis import band
+
+    data = RunData(finished_run)
+    b = band.band(data)
+    rep = data.report
+    assert b["coverage_near"] == pytest.approx(rep["coverage_near"])  # the reported band
+    missed = b["missed_strip"] + b["missed_unvisited"] + b["missed_visited"]
+    assert missed == pytest.approx(1.0 - b["coverage_near"])
+    pts, cls = b["points"]
+    assert len(pts) == b["band_points"] and set(np.unique(cls)) <= {0, 1, 2, 3}
+    # a 10-second wall-follow sees a small part of the maze: most misses are unvisited
+    assert b["missed_unvisited"] > b["missed_visited"]
+    wall_follow = rep["stages"][0]["boundary_followed"]
+    assert b["boundary_followed"] == pytest.approx(wall_follow, abs=0.02)  # path sampled less
+    assert b["boundary_followed_slack"] >= b["boundary_followed"]
+    lo, mid, hi = b["standoff_m"]
+    assert 0.0 < lo <= mid <= hi
+    fig = tmp_path / "band.png"
+    assert main(["analyse", "band", str(finished_run), "--figure", str(fig)]) == 0
+    assert fig.stat().st_size > 10_000
+    out = capsys.readouterr().out
+    assert out.count("\n|---") == 1 and f"| {finished_run.name} |" in out
+    assert main(["analyse", "band", str(finished_run), "--figure", str(fig)]) == 2
+    assert "the file exists" in capsys.readouterr().err

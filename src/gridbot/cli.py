@@ -53,6 +53,10 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
         "gridbot.analysis.aliasing",
         "whether the network's place fields alias in a 30 m room, mapped open loop",
     ),
+    ("analyse", "band"): (
+        "gridbot.analysis.band",
+        "where a run's near-wall band has no place field, and the follower's standoff",
+    ),
     ("analyse", "compass"): (
         "gridbot.analysis.compass",
         "an offline heading compass on a run's recorded scans (not the network)",
