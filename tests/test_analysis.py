@@ -135,7 +135,7 @@ def test_band_splits_what_the_report_misses(finished_run, tmp_path, capsys):
     # a 10-second wall-follow sees a small part of the maze: most misses are unvisited
     assert b["missed_unvisited"] > b["missed_visited"]
     wall_follow = rep["stages"][0]["boundary_followed"]
-    assert b["boundary_followed"] == pytest.approx(wall_follow, abs=0.02)  # path sampled less
+    assert b["boundary_followed"] == wall_follow  # sampled as the report samples it
     assert b["boundary_followed_slack"] >= b["boundary_followed"]
     lo, mid, hi = b["standoff_m"]
     assert 0.0 < lo <= mid <= hi

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gridbot.analysis.table import _f
 from gridbot.experiment.runfolder.rundata import RunData
 
 #: the strip: the centre within this of the closest it can be to a wall (m)
@@ -53,63 +54,56 @@ def band(data: RunData) -> dict:
     maze, radius = data.maze, data.maze.robot.radius
     n_bc = data.connectome_config.border.n_directions
     pts, truth = metrics._ground_truth(maze, 0.05, n_bc, data.border_near_m)
-    in_band = truth.any(axis=1)
-    pts = pts[in_band]
+    pts = pts[truth.any(axis=1)]
     fires = data.place_cells_at(pts).any(axis=1)
-    face = geometry.distance_to_walls(maze, pts)
-    seeing = [s for s in data.stages if s.vision]
-    path = np.concatenate([data.trajectory(s.name)[::EVERY, :2] for s in seeing]
-                          or [np.zeros((0, 2))])  # fmt: skip
+    strip = geometry.distance_to_walls(maze, pts) < radius + STRIP_M
+    seeing = [(s, data.trajectory(s.name)[:, :2]) for s in data.stages if s.vision]
+    empty = np.zeros((0, 2))
+    path = np.concatenate([xy[::EVERY] for _, xy in seeing] or [empty])
+    to_wall = geometry.distance_to_walls(maze, path)
     far = (cKDTree(path).query(pts)[0] > VISIT_M) if len(path) else np.ones(len(pts), bool)
     cls = np.zeros(len(pts), np.int8)
-    cls[~fires & (face < radius + STRIP_M)] = 1
-    cls[~fires & (cls == 0) & far] = 2
-    cls[~fires & (cls == 0) & ~far] = 3
-    n = max(1, len(pts))
+    cls[~fires & strip] = 1
+    cls[~fires & ~strip & far] = 2
+    cls[~fires & ~strip & ~far] = 3
+    n = len(pts)
     out = {
-        "band_points": int(len(pts)),
-        "coverage_near": float(fires.mean()) if len(pts) else None,
-        "missed_strip": float((cls == 1).sum() / n),
-        "missed_unvisited": float((cls == 2).sum() / n),
-        "missed_visited": float((cls == 3).sum() / n),
-        "strip_points": int((face < radius + STRIP_M).sum()),
-        "coverage_beyond_strip": _share(fires[face >= radius + STRIP_M]),
+        "band_points": int(n),
+        "coverage_near": metrics.ratio(int(fires.sum()), n),
+        "missed_strip": float((cls == 1).sum() / max(1, n)),
+        "missed_unvisited": float((cls == 2).sum() / max(1, n)),
+        "missed_visited": float((cls == 3).sum() / max(1, n)),
+        "strip_points": int(strip.sum()),
+        "coverage_beyond_strip": metrics.ratio(int(fires[~strip].sum()), int((~strip).sum())),
     }
-    follow = [s for s in seeing if s.strategy == "wall_follow"]
-    xy = (np.concatenate([data.trajectory(s.name)[::EVERY, :2] for s in follow])
-          if follow else np.zeros((0, 2)))  # fmt: skip
-    if len(xy):
-        standoff = geometry.distance_to_walls(maze, xy)
+    # the follower's standoff from the seeing path's distances; its boundary sampled as
+    # the report samples it (paths.FOLLOW_EVERY)
+    follows = np.concatenate([np.full(len(xy[::EVERY]), s.strategy == "wall_follow")
+                              for s, xy in seeing] or [np.zeros(0, bool)])  # fmt: skip
+    follow_xy = np.concatenate([xy[:: paths.FOLLOW_EVERY] for s, xy in seeing
+                                if s.strategy == "wall_follow"] or [empty])  # fmt: skip
+    if len(follow_xy):
         boundary = paths.outer_boundary(maze, clearance=radius)
         within = paths.FOLLOW_M - radius
-        out["standoff_m"] = [float(v) for v in np.percentile(standoff, [10, 50, 90])]
-        out["boundary_followed"] = paths.covered(boundary, xy, within)
-        out["boundary_followed_slack"] = paths.covered(boundary, xy, within + SLACK_M)
+        out["standoff_m"] = [float(v) for v in np.percentile(to_wall[follows], [10, 50, 90])]
+        out["boundary_followed"] = paths.covered(boundary, follow_xy, within)
+        out["boundary_followed_slack"] = paths.covered(boundary, follow_xy, within + SLACK_M)
     else:
         out["standoff_m"] = out["boundary_followed"] = out["boundary_followed_slack"] = None
-    nearest = geometry.distance_to_walls(maze, path).min() if len(path) else None
-    out["nearest_seeing_m"] = None if nearest is None else float(nearest)
+    out["nearest_seeing_m"] = float(to_wall.min()) if len(path) else None
     out["points"] = (pts, cls)
     out["path"] = path
     return out
 
 
-def _share(flags: np.ndarray) -> float | None:
-    return float(flags.mean()) if flags.size else None
-
-
-def _f(v, fmt: str = ".2f") -> str:
-    return "–" if v is None else format(v, fmt)
-
-
 def row(name: str, b: dict) -> str:
     """One markdown row of :func:`band`'s figures."""
     so = b["standoff_m"]
-    standoff = " / ".join(_f(v, ".3f") for v in so) if so else "–"
-    cells = (_f(b["coverage_near"]), _f(b["missed_strip"], ".3f"),
-             _f(b["missed_unvisited"], ".3f"), _f(b["missed_visited"], ".3f"),
-             _f(b["coverage_beyond_strip"]), standoff, _f(b["boundary_followed"]),
-             _f(b["boundary_followed_slack"]), _f(b["nearest_seeing_m"], ".3f"))  # fmt: skip
+    standoff = " / ".join(_f(v) for v in so) if so else "–"
+    cells = (_f(b["coverage_near"], ".2f"), _f(b["missed_strip"]), _f(b["missed_unvisited"]),
+             _f(b["missed_visited"]), _f(b["coverage_beyond_strip"], ".2f"), standoff,
+             _f(b["boundary_followed"], ".2f"), _f(b["boundary_followed_slack"], ".2f"),
+             _f(b["nearest_seeing_m"]))  # fmt: skip
     return f"| {name} | " + " | ".join(cells) + " |"
 
 

@@ -19,7 +19,7 @@ def band_figure(panels: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]])
     cols = min(n, 3)
     rows = -(-n // cols)
     fig = Figure(figsize=(5.2 * cols, 5.0 * rows), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    axes = fig.subplots(rows, cols, squeeze=False).ravel()
     for ax, (name, (pts, cls, path)) in zip(axes, panels.items(), strict=False):
         ax.plot(path[:, 0], path[:, 1], lw=0.2, color="0.75")
         for k, (label, colour) in enumerate(CLASSES):

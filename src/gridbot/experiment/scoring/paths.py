@@ -30,6 +30,8 @@ STOP_SPEED = 0.01
 TURN_SPEED_DEG = 1.0
 #: the boundary counts as followed where the centre came this close (m)
 FOLLOW_M = 0.35
+#: the boundary followed is read from every this many ticks of the path
+FOLLOW_EVERY = 5
 #: reach: a free point counts as reached within this of the path (m)
 REACH_M = 0.25
 
@@ -112,7 +114,7 @@ def stage_paths(data: Any) -> list[dict]:
             "distance_m": float(step[stage[1:] == k].sum()),
             "reach": metrics.path_reach(free, table[sel][::10, :2], REACH_M),
             **stops(table[sel, :3], data.dt),
-            "boundary_followed": covered(boundary, xy[::5], FOLLOW_M - radius),
-            "boundary_followed_cells": covered(cells, xy[::5], FOLLOW_M),
+            "boundary_followed": covered(boundary, xy[::FOLLOW_EVERY], FOLLOW_M - radius),
+            "boundary_followed_cells": covered(cells, xy[::FOLLOW_EVERY], FOLLOW_M),
         })  # fmt: skip
     return out
