@@ -257,14 +257,20 @@ class Blind(Explore):
     retrace: float = 2.0
     away_steps: int = 2
     stall_ticks: int = 12
+    search_doublings: int = 4
 
     def _stalled(self, act: Activity) -> bool:
+        """Forward drive without forward speed spikes for ``stall_ticks`` ticks, in any
+        mode; the count starts again after each reflex."""
         s = self.state
         if act.moved or not act.lmc:
             s["stall"] = 0 if act.moved else s.get("stall", 0)
             return False
         s["stall"] = s.get("stall", 0) + 1
-        return 0 < self.stall_ticks <= s["stall"]
+        if 0 < self.stall_ticks <= s["stall"]:
+            s["stall"] = 0
+            return True
+        return False
 
     def _clear_direction(
         self, clear: np.ndarray, exclude: int | None = None, near: int | None = None,
@@ -280,6 +286,11 @@ class Blind(Explore):
             open_ = ~(diff <= self.block_deg).any(axis=1)
         return _pick(self.rng, clear, self.avoid_deg, exclude, near, self.away_steps, open_)
 
+    def _reach(self) -> float:
+        """How far (LMC ticks) an excursion out of the map goes: doubled per search."""
+        k = min(self.state.get("tries", 0), max(self.search_doublings, 0))
+        return self.outside_ticks * 2.0**k
+
     def decide(self, act: Activity) -> Decision:
         s, n = self.state, self.n_directions
         if "d" not in s:
@@ -289,23 +300,30 @@ class Blind(Explore):
                 out=0,
                 left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                 reflexes=0,
+                tries=0,
+                searches=0,
             )
+        stalled = self._stalled(act)
+        if stalled:
+            s["reflexes"] += 1
+        if act.pc_active:
+            s["tries"] = 0
         if s["mode"] == "go":
             s["left"] -= 1
             if act.pc_active:
                 s["out"] = 0
             elif act.lmc:
                 s["out"] += 1
-            if s["out"] >= self.outside_ticks:  # left the map: retrace the excursion
+            if s["out"] >= self._reach() or (stalled and s["out"] > 0):  # retrace
                 back_left = int(self.retrace * s["out"]) + 5
                 back = (s["d"] + n // 2) % n
                 s.update(mode="back", back=back, back_left=back_left, led_out=s["d"])
+                stalled = False
             else:
                 clear = self._clearance(act)
                 near_wall = clear[s["d"]] < self.avoid_deg
-                if self._stalled(act):  # an obstacle the map lacks: back off the way we came
-                    s["reflexes"] = s.get("reflexes", 0) + 1
-                    s.update(stall=0, d=(s["d"] + n // 2) % n,
+                if stalled:  # an obstacle the map lacks: back off the way we came
+                    s.update(d=(s["d"] + n // 2) % n,
                              left=int(self.rng.exponential(self.mean_run_ticks)) + 1)  # fmt: skip
                 elif (s["left"] <= 0 or near_wall
                         or self._silent_for(act, s["d"]) >= self.blocked_ticks):  # fmt: skip
@@ -315,9 +333,17 @@ class Blind(Explore):
                     )
         if s["mode"] == "back":
             s["back_left"] -= int(act.lmc)
+            if stalled:  # a wall on the way back
+                s["back_left"] = 0
             blocked = self._silent_for(act, s["back"]) >= self.blocked_ticks
             if s["back_left"] <= 0 and not act.pc_active:
-                s["mode"] = "lost"  # retraced without finding the map: stay put
+                if self.search_doublings < 0:
+                    s["mode"] = "lost"  # retraced without finding the map: stay put
+                else:  # the next search excursion
+                    s["tries"] += 1
+                    s["searches"] += 1
+                    s.update(mode="go", out=0, d=(s["back"] + (3 * n) // 8) % n)
+                    s["left"] = int(10.0 * self._reach())
             elif act.pc_active or s["back_left"] <= 0 or blocked:
                 s.update(
                     mode="go",

@@ -41,6 +41,8 @@ CASES = [
     ("explore", True, 8, {"recruit_every": 7, "mean_run_ticks": 50.0}),
     ("blind", False, 8, {"mean_run_ticks": 60.0, "outside_ticks": 15}),
     ("blind", False, 16, {"away_steps": 3, "stall_ticks": 4}),
+    ("blind", False, 8, {"outside_ticks": 5, "retrace": 1.0, "search_doublings": 1}),
+    ("blind", False, 8, {"outside_ticks": 5, "search_doublings": -1}),
 ]
 
 
@@ -67,6 +69,8 @@ def test_shipped_strategy_matches_the_python_reference(name, vision, n, params):
     if name == "wall_follow" and params.get("leave_obstacles", True):  # and closed laps
         st = got_s.state
         assert st["obstacle_laps"] > 0 and st["boundary_laps"] + st["short_laps"] > 0
+    if name == "blind":  # and lost: searched, or stood with the search off
+        assert (got_s.state["searches"] > 0) == (params.get("search_doublings", 4) >= 0)
     assert got_s.state == want_s.state
     assert got_s.rng.bit_generator.state == want_s.rng.bit_generator.state
 

@@ -45,8 +45,8 @@ def test_blind_retraces_an_excursion_out_of_the_map():
     assert new.recruit == 0.0
 
 
-def test_blind_stops_when_a_retrace_finds_no_map():
-    b = Blind(seed=1, outside_ticks=10, retrace=1.0)
+def test_blind_stops_when_a_retrace_finds_no_map_with_the_search_off():
+    b = Blind(seed=1, outside_ticks=10, retrace=1.0, search_doublings=-1)
     b.decide(_act(0, pc=True, sdc_dir=2))
     for t in range(1, 11):
         dec = b.decide(_act(t, sdc_dir=2))
@@ -59,6 +59,45 @@ def test_blind_stops_when_a_retrace_finds_no_map():
     assert all(d.drive.max() == 0 for d in decs[13:])  # lost: no drive, the robot stops
     again = b.decide(_act(40, pc=True, lmc=False))  # a PC fires again: go on
     assert again.drive.max() > 0
+
+
+def _travel(b, t, d, ticks, **kw):
+    """``ticks`` ticks of forward travel along ``d`` outside the map; the directions."""
+    return [_dir(b.decide(_act(t + i, sdc_dir=d, **kw))) for i in range(ticks)]
+
+
+def test_blind_searches_when_a_retrace_finds_no_map():
+    """Lost, the robot does not stand: each excursion goes 3/8 of a turn on from the
+    retrace and twice as far as the last (up to 2 ** search_doublings), until a PC fires."""
+    b = Blind(seed=1, outside_ticks=10, retrace=1.0, search_doublings=2)
+    b.decide(_act(0, pc=True, sdc_dir=2))
+    assert _travel(b, 1, 2, 10)[-1] == 6  # the 10th tick outside: retrace
+    t, back, reach = 11, 6, 10
+    for k in range(1, 5):
+        dirs = _travel(b, t, back, reach + 4)  # the retrace: reach + 5 ticks, this included
+        out = dirs[-1]
+        assert dirs[:-1] == [back] * (reach + 3) and out == (back + 3) % 8
+        assert b.state["searches"] == k and b.state["mode"] == "go"
+        t += reach + 4
+        reach = 10 * 2 ** min(k, 2)  # twice as far, up to 2 ** 2
+        dirs = _travel(b, t, out, reach)
+        assert dirs[:-1] == [out] * (reach - 1) and dirs[-1] == (out + 4) % 8
+        t, back = t + reach, (out + 4) % 8
+    # a PC fires: the search is over, the next excursion is the first again
+    b.decide(_act(t, pc=True, sdc_dir=back))
+    assert b.state["mode"] == "go" and b.state["tries"] == 0
+
+
+def test_blind_retraces_at_once_when_it_meets_a_wall_outside_the_map():
+    """A stall (forward drive, no speed spike) outside the map is a wall the map lacks:
+    the excursion is retraced from there, not driven into again."""
+    b = Blind(seed=2, outside_ticks=40, retrace=1.0, stall_ticks=5)
+    b.decide(_act(0, pc=True, sdc_dir=2))
+    _travel(b, 1, 2, 8)  # 8 ticks out
+    dirs = _travel(b, 9, 2, 5, moved=False)  # pressing: the 5th tick is the reflex
+    assert dirs == [2] * 4 + [6]
+    assert b.state["mode"] == "back" and b.state["back_left"] == 13 + 5 - 1
+    assert b.state["reflexes"] == 1
 
 
 def test_explore_recruit_drive_pulses():

@@ -30,18 +30,19 @@ KIND_WALL_FOLLOW, KIND_EXPLORE, KIND_BLIND = 0, 1, 2
 # seen_l, seen_r, side, moved, left, out, back, back_left, led_out, stall, reflexes, the
 # lap's first PC (-1: none), its turn (rotation spikes), obstacle and boundary laps closed,
 # the lap's travel (forward speed-cell spikes), short loops left, ticks without a forward
-# speed-cell spike, escapes from a place the follower could not leave
+# speed-cell spike, escapes from a place the follower could not leave, the blind search's
+# current excursion (0: not searching) and excursions begun
 (S_INIT, S_D, S_WATCH, S_SILENT, S_MODE, S_T, S_LOST, S_SEEN_T, S_SEEN_L, S_SEEN_R, S_SIDE,
  S_MOVED, S_LEFT, S_OUT, S_BACK, S_BACK_LEFT, S_LED_OUT, S_STALL, S_REFLEXES, S_LAP_PC,
  S_LAP_TURN, S_OBSTACLE_LAPS, S_BOUNDARY_LAPS, S_LAP_MOVED, S_SHORT_LAPS, S_STILL,
- S_ESCAPES) = range(27)  # fmt: skip
-S_SIZE = 27
+ S_ESCAPES, S_TRIES, S_SEARCHES) = range(29)  # fmt: skip
+S_SIZE = 29
 # parameters (float64)
 (P_BLOCKED, P_N, P_RECRUIT, P_PROBE_AFTER, P_OUTER, P_VISION, P_ADAPT_AFTER, P_ADAPT_MIN,
  P_MEAN_RUN, P_RECRUIT_EVERY, P_OUTSIDE, P_AVOID, P_RETRACE, P_AWAY,
  P_STALL, P_HD_CELLS, P_LAP_DEG, P_LEAVE, P_LAP_GIVE_UP, P_SPIKE_M,
- P_LAP_MIN_M, P_BLOCK_DEG, P_STUCK) = range(23)  # fmt: skip
-P_SIZE = 23
+ P_LAP_MIN_M, P_BLOCK_DEG, P_STUCK, P_SEARCH) = range(24)  # fmt: skip
+P_SIZE = 24
 # activity (int64): flags, then the turn (CCW - CW rotation spikes) and the first firing PC
 A_PC0, A_PC1, A_RECRUITED, A_NEAR, A_LMC, A_LEFT, A_RIGHT, A_MOVED, A_TURN, A_FIRST_PC = range(10)
 A_SIZE = 10
@@ -53,7 +54,8 @@ _KEYS = {"d": S_D, "silent": S_SILENT, "t": S_T, "lost": S_LOST, "seen_t": S_SEE
          "led_out": S_LED_OUT, "stall": S_STALL, "reflexes": S_REFLEXES,
          "lap_pc": S_LAP_PC, "lap_turn": S_LAP_TURN, "obstacle_laps": S_OBSTACLE_LAPS,
          "boundary_laps": S_BOUNDARY_LAPS, "lap_moved": S_LAP_MOVED,
-         "short_laps": S_SHORT_LAPS, "still": S_STILL, "escapes": S_ESCAPES}  # fmt: skip
+         "short_laps": S_SHORT_LAPS, "still": S_STILL, "escapes": S_ESCAPES, "tries": S_TRIES,
+         "searches": S_SEARCHES}  # fmt: skip
 
 
 @dataclass

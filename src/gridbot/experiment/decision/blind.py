@@ -23,6 +23,7 @@ from gridbot.experiment.decision.base import (
     P_OUTSIDE,
     P_RECRUIT,
     P_RETRACE,
+    P_SEARCH,
     P_STALL,
     S_BACK,
     S_BACK_LEFT,
@@ -33,7 +34,9 @@ from gridbot.experiment.decision.base import (
     S_MODE,
     S_OUT,
     S_REFLEXES,
+    S_SEARCHES,
     S_STALL,
+    S_TRIES,
     _clearance,
     _heading_direction,
     _silent_for,
@@ -54,31 +57,30 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
     if not st[S_INIT]:
         st[S_INIT] = 1
         st[S_D] = _heading_direction(heading, n)
-        st[S_MODE], st[S_OUT] = GO, 0
+        st[S_MODE], st[S_OUT], st[S_TRIES] = GO, 0, 0
         st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
+    stalled = _stalled(p, st, act)
+    if stalled:
+        st[S_REFLEXES] += 1
+    if pc_active:
+        st[S_TRIES] = 0  # the map found: a search is over
     if st[S_MODE] == GO:
         st[S_LEFT] -= 1
         if pc_active:
             st[S_OUT] = 0
         elif act[A_LMC]:
             st[S_OUT] += 1
-        if st[S_OUT] >= p[P_OUTSIDE]:  # left the map: retrace the excursion
+        reach = p[P_OUTSIDE] * 2.0 ** min(st[S_TRIES], max(p[P_SEARCH], 0.0))
+        if st[S_OUT] >= reach or (stalled and st[S_OUT] > 0):
+            # left the map (or met a wall outside it): retrace the excursion
             st[S_BACK_LEFT] = int(p[P_RETRACE] * st[S_OUT]) + 5
             st[S_BACK] = (st[S_D] + n // 2) % n
             st[S_MODE], st[S_LED_OUT] = BACK, st[S_D]
+            stalled = False
         else:
             _clearance(bc, n, clear)
             near_wall = clear[st[S_D]] < p[P_AVOID]
-            # stalled: forward motor drive without forward speed-cell spikes
-            stalled = False
-            if act[A_MOVED] or not act[A_LMC]:
-                st[S_STALL] = 0 if act[A_MOVED] else st[S_STALL]
-            else:
-                st[S_STALL] += 1
-                stalled = 0 < p[P_STALL] <= st[S_STALL]
             if stalled:  # an obstacle the map lacks: back off the way we came (a reflex)
-                st[S_STALL] = 0
-                st[S_REFLEXES] += 1
                 st[S_D] = (st[S_D] + n // 2) % n
                 st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
             elif (st[S_LEFT] <= 0 or near_wall
@@ -88,9 +90,18 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
                 st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
     if st[S_MODE] == BACK:
         st[S_BACK_LEFT] -= act[A_LMC]
+        if stalled:  # a wall the map lacks on the way back: this way is closed
+            st[S_BACK_LEFT] = 0
         is_blocked = _silent_for(st, sdc, st[S_BACK]) >= blocked
         if st[S_BACK_LEFT] <= 0 and not pc_active:
-            st[S_MODE] = LOST  # retraced without finding the map: stay put
+            if p[P_SEARCH] < 0:
+                st[S_MODE] = LOST  # retraced without finding the map: stay put
+            else:  # search: the next excursion, 3/8 of a turn on, twice as long
+                st[S_TRIES] += 1
+                st[S_SEARCHES] += 1
+                st[S_D] = (st[S_BACK] + (3 * n) // 8) % n
+                st[S_MODE], st[S_OUT] = GO, 0
+                st[S_LEFT] = int(10.0 * p[P_OUTSIDE] * 2.0 ** min(st[S_TRIES], p[P_SEARCH]))
         elif pc_active or st[S_BACK_LEFT] <= 0 or is_blocked:
             _clearance(bc, n, clear)
             st[S_MODE], st[S_OUT] = GO, 0
@@ -107,6 +118,21 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             return p[P_RECRUIT]
     drive[st[S_D] % n] = DRIVE
     return p[P_RECRUIT]
+
+
+@njit(cache=True, nogil=True)
+def _stalled(p, st, act):  # pragma: no cover
+    """The stall reflex: ``stall_ticks`` ticks of forward motor drive (LMC) without a
+    forward speed-cell spike (the count then starts again; ``stall_ticks`` 0: never)."""
+    if act[A_MOVED] or not act[A_LMC]:
+        if act[A_MOVED]:
+            st[S_STALL] = 0
+        return False
+    st[S_STALL] += 1
+    if 0 < p[P_STALL] <= st[S_STALL]:
+        st[S_STALL] = 0
+        return True
+    return False
 
 
 @njit(cache=True, nogil=True)
@@ -183,10 +209,15 @@ class Blind(Explore):
     with no PC firing, it is outside its map: it turns back (``d + 180°``) and retraces
     until a PC fires again (at most ``retrace`` x the excursion), then tries another
     direction (not the one that led out). Excursions into unmapped space are therefore at most
-    ``outside_ticks`` ticks of travel long (~8 cm at 0.2 m/s). If the retrace ends
-    without any PC firing the robot is lost: it stops rather than start new excursions
-    from there (chained excursions from inexact returns random-walk into walls: measured,
-    docs/connectome.md "Closed-loop tuning").
+    ``outside_ticks`` ticks of travel long (~8 cm at 0.2 m/s); one that meets a wall
+    (the stall reflex) is retraced at once. If the retrace ends without any PC firing the
+    robot is lost, in a hole of its map: it searches, as a desert ant that misses its nest
+    searches in loops of growing size about where it expected it (Wehner & Srinivasan
+    1981): the next excursion goes 3/8 of a turn on from the retrace and twice as far
+    (up to ``2 ** search_doublings x outside_ticks``), and is retraced in turn, until a PC
+    fires (``searches`` in the state counts the excursions). ``search_doublings: -1``
+    stops instead, as before 2026-12-24; it stood still for up to the whole blind stage
+    (docs/results.md).
 
     A direction is left when a recalled border comes within ``avoid_deg`` of it, when its
     SDC stays silent (blocked); the new one is the clearest direction at most
@@ -214,15 +245,19 @@ class Blind(Explore):
     #: The speed cell counts odometry, so with ``ideal`` odometry (the simulator's true
     #: velocity) this reflex is an exact contact sensor; the state counts its ``reflexes``
     stall_ticks: int = 12
+    #: lost (a retrace found no PC): search excursions, each twice as long as the last up
+    #: to ``2 ** search_doublings x outside_ticks`` (-1: stand still instead)
+    search_doublings: int = 4
 
     rule: ClassVar = staticmethod(blind_rule)
     KIND: ClassVar[int] = KIND_BLIND
     MODES: ClassVar[tuple[str, ...]] = ("go", "back", "lost")
     KEYS: ClassVar[tuple[str, ...]] = ("d", "out", "left", "back", "back_left", "led_out",
-                                       "stall", "reflexes")  # fmt: skip
+                                       "stall", "reflexes", "tries", "searches")  # fmt: skip
 
     def params(self) -> np.ndarray:
         p = super().params()
         p[P_OUTSIDE], p[P_AVOID], p[P_RETRACE] = self.outside_ticks, self.avoid_deg, self.retrace
         p[P_AWAY], p[P_STALL] = self.away_steps, self.stall_ticks
+        p[P_SEARCH] = self.search_doublings
         return p

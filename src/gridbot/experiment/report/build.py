@@ -28,8 +28,9 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: 8 adds the anchoring's slow term's spikes to them (``drift_cw``, ``drift_ccw``,
 #: ``drift_net_deg``); 9 adds the graded comparator's (``fast_*``), counts no rotation
 #: charge in the ``heading: false`` ablation, and adds the wall memory's position
-#: corrections per stage (``position_corrections``: None without it)
-REPORT_VERSION = 9
+#: corrections per stage (``position_corrections``: None without it); 10 adds the blind
+#: strategy's search excursions when lost (``lost_searches`` per stage)
+REPORT_VERSION = 10
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -123,6 +124,8 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
                 **path,
                 # the blind strategy's stall reflex (None: the strategy has none)
                 "stall_reflexes": state.get("reflexes", 0 if st.strategy == "blind" else None),
+                # the blind strategy's search excursions when lost (None: it has none)
+                "lost_searches": state.get("searches", 0 if st.strategy == "blind" else None),
                 # the wall compass's comparator spikes (None: no anchoring)
                 "heading_corrections": corrections.get(sp.name),
                 "position_corrections": moved.get(sp.name),
@@ -222,19 +225,20 @@ def markdown(rep: dict) -> str:
         "",
         "| stage | robot time | path | reach (free space within 0.25 m) | boundary followed "
         "| standing still (longest) | turning in place | contacts: onsets / events / seconds "
-        "| stall reflexes |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| stall reflexes | lost searches |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for st in rep["stages"]:
         c = rep["contacts"][st["name"]]
-        reflexes = st.get("stall_reflexes")
+        reflexes, searches = st.get("stall_reflexes"), st.get("lost_searches")
         lines.append(
             f"| {st['name']} | {st['seconds'] / 60:.1f} min | {st['distance_m']:.1f} m | "
             f"{_f(st['reach'], '.2f')} | {_f(st['boundary_followed'], '.2f')} | "
             f"{st['standing_s']:.0f} s ({st['longest_standing_s']:.1f} s) | "
             f"{st['turning_in_place_s']:.0f} s | "
             f"{c['onsets']} / {c['events']} / {c['seconds']:.1f} | "
-            f"{'–' if reflexes is None else reflexes} |"
+            f"{'–' if reflexes is None else reflexes} | "
+            f"{'–' if searches is None else searches} |"
         )
     bp, ba = rep["blind_path_map"], rep["blind_bc_agreement"]
     area = rep["field_area_m2"]
