@@ -70,8 +70,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             st[S_OUT] = 0
         elif act[A_LMC]:
             st[S_OUT] += 1
-        reach = p[P_OUTSIDE] * 2.0 ** min(st[S_TRIES], max(p[P_SEARCH], 0.0))
-        if st[S_OUT] >= reach or (stalled and st[S_OUT] > 0):
+        if st[S_OUT] >= _reach(p, st) or (stalled and st[S_OUT] > 0):
             # left the map (or met a wall outside it): retrace the excursion
             st[S_BACK_LEFT] = int(p[P_RETRACE] * st[S_OUT]) + 5
             st[S_BACK] = (st[S_D] + n // 2) % n
@@ -101,7 +100,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
                 st[S_SEARCHES] += 1
                 st[S_D] = (st[S_BACK] + (3 * n) // 8) % n
                 st[S_MODE], st[S_OUT] = GO, 0
-                st[S_LEFT] = int(10.0 * p[P_OUTSIDE] * 2.0 ** min(st[S_TRIES], p[P_SEARCH]))
+                st[S_LEFT] = int(10.0 * _reach(p, st))
         elif pc_active or st[S_BACK_LEFT] <= 0 or is_blocked:
             _clearance(bc, n, clear)
             st[S_MODE], st[S_OUT] = GO, 0
@@ -118,6 +117,13 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             return p[P_RECRUIT]
     drive[st[S_D] % n] = DRIVE
     return p[P_RECRUIT]
+
+
+@njit(cache=True, nogil=True)
+def _reach(p, st):  # pragma: no cover
+    """How far (forward-drive ticks) an excursion out of the map goes: ``outside_ticks``,
+    doubled for each search excursion up to ``search_doublings`` times."""
+    return p[P_OUTSIDE] * 2.0 ** min(st[S_TRIES], max(p[P_SEARCH], 0.0))
 
 
 @njit(cache=True, nogil=True)
