@@ -114,3 +114,19 @@ def test_a_narrow_lmc_window_drives_only_near_the_desired_direction():
             if lmc != (-10 <= off < 10):
                 bad.append((s, off, lmc))
     assert not bad, bad
+
+
+def test_the_blind_escape_drive_passes_the_block_of_a_wall_ahead(brain):
+    """The blind strategy backs out of a place blocked all round with ``escape_drive``:
+    in the shipped connectome it passes the block of every BC a wall straight ahead
+    fires, where the ordinary drive does not."""
+    from gridbot.experiment.decision import DRIVE, Blind
+
+    scan = np.full(64, 0.2)  # a wall 0.2 m ahead across the whole view
+    brain.reset(heading_deg=0.0)
+    assert not any(_winner_after(brain, DRIVE * np.eye(8)[0], 60, scan))
+    bc = np.flatnonzero(brain.spikes("bc"))
+    in_window = np.abs((bc * 10.0 + 180.0) % 360.0 - 180.0) <= brain.conn.config.step.block_deg
+    assert in_window.sum() >= 6  # most of the 7 BCs of the block window fire
+    seen = _winner_after(brain, Blind().escape_drive * np.eye(8)[0], 60, scan)
+    assert all(s == [0] for s in seen[-40:])

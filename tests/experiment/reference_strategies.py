@@ -258,6 +258,30 @@ class Blind(Explore):
     away_steps: int = 2
     stall_ticks: int = 12
     search_doublings: int = 4
+    jam_ticks: int = 100
+    escape_drive: float = 200.0
+
+    def _open(self, bc: np.ndarray) -> np.ndarray:
+        """Per direction, whether no firing BC lies within block_deg (the SDC block)."""
+        n = self.n_directions
+        if not bc.any():
+            return np.ones(n, bool)
+        bc_deg = np.flatnonzero(bc) * 360.0 / bc.size
+        d_deg = np.arange(n) * 360.0 / n
+        diff = np.abs((bc_deg[None, :] - d_deg[:, None] + 180.0) % 360.0 - 180.0)
+        return ~(diff <= self.block_deg).any(axis=1)
+
+    def _jammed(self, act: Activity) -> bool:
+        """jam_ticks ticks in a row with no SDC firing and every direction blocked."""
+        s = self.state
+        if self.jam_ticks <= 0:
+            return False
+        jam = not act.sdc.any() and not self._open(act.bc).any()
+        s["jam"] = s.get("jam", 0) + 1 if jam else 0
+        if s["jam"] >= self.jam_ticks:
+            s["jam"] = 0
+            return True
+        return False
 
     def _stalled(self, act: Activity) -> bool:
         """Forward drive without forward speed spikes for ``stall_ticks`` ticks, in any
@@ -277,13 +301,7 @@ class Blind(Explore):
         bc: np.ndarray | None = None,
     ) -> int:  # fmt: skip
         n = clear.size
-        if bc is None or not bc.any():
-            open_ = np.ones(n, bool)
-        else:  # the SDC layer's block: a firing BC within block_deg of the direction
-            bc_deg = np.flatnonzero(bc) * 360.0 / bc.size
-            d_deg = np.arange(n) * 360.0 / n
-            diff = np.abs((bc_deg[None, :] - d_deg[:, None] + 180.0) % 360.0 - 180.0)
-            open_ = ~(diff <= self.block_deg).any(axis=1)
+        open_ = np.ones(n, bool) if bc is None else self._open(bc)
         return _pick(self.rng, clear, self.avoid_deg, exclude, near, self.away_steps, open_)
 
     def _reach(self) -> float:
@@ -302,12 +320,32 @@ class Blind(Explore):
                 reflexes=0,
                 tries=0,
                 searches=0,
+                jam_escapes=0,
+                jam=0,
             )
+            s["came"] = s["d"]
         stalled = self._stalled(act)
         if stalled:
             s["reflexes"] += 1
         if act.pc_active:
             s["tries"] = 0
+        if act.moved and act.sdc.any():  # the way the robot came
+            s["came"] = int(np.flatnonzero(act.sdc)[0])
+        if s["mode"] != "escape" and self._jammed(act):  # blocked all round: back out
+            s["jam_escapes"] += 1
+            s.update(mode="escape", led_out=s["came"], back=(s["came"] + n // 2) % n,
+                     back_left=self.outside_ticks)  # fmt: skip
+        if s["mode"] == "escape":
+            s["back_left"] -= int(act.lmc)
+            if not stalled and s["back_left"] > 0:
+                return Decision(_one_hot(s["back"], n, self.escape_drive), self.recruit)
+            s.update(
+                mode="go",
+                out=0,
+                d=self._clear_direction(self._clearance(act), exclude=s["led_out"], bc=act.bc),
+                left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
+            )
+            stalled = False
         if s["mode"] == "go":
             s["left"] -= 1
             if act.pc_active:

@@ -12,8 +12,9 @@ from gridbot.experiment.decision import decide, make_strategy
 from gridbot.experiment.decision.base import check_draws
 
 
-def _activities(seed: int, n_ticks: int, n: int):
-    """Random but sticky activity: runs of SDC silence, PCs on and off, BC bursts."""
+def _activities(seed: int, n_ticks: int, n: int, bc_rate: float = 0.15):
+    """Random but sticky activity: runs of SDC silence, PCs on and off, BC bursts (each BC
+    firing with ``bc_rate``: at 0.6 nearly every burst blocks all round)."""
     rng = np.random.default_rng(seed)
     flags = np.zeros(10, np.int64)
     sdc = np.zeros(n, bool)
@@ -29,20 +30,28 @@ def _activities(seed: int, n_ticks: int, n: int):
         if rng.random() < 0.1:
             sdc[:] = rng.random(n) < 0.3
         if rng.random() < 0.1:
-            bc[:] = rng.random(36) < 0.15
+            bc[:] = rng.random(36) < bc_rate
         yield t, flags.copy(), sdc.copy(), bc.copy(), float(rng.uniform(0, 360))
 
 
-CASES = [
-    ("wall_follow", True, 8, {}),
-    ("wall_follow", True, 8, {"leave_obstacles": False, "probe_after": 20}),
-    ("wall_follow", True, 16, {"lap_turn_deg": 90.0, "lap_give_up_deg": 200.0, "lap_min_m": 0.3}),
-    ("wall_follow", False, 8, {"adapt_after": 300, "adapt_min": 5}),
-    ("explore", True, 8, {"recruit_every": 7, "mean_run_ticks": 50.0}),
-    ("blind", False, 8, {"mean_run_ticks": 60.0, "outside_ticks": 15}),
-    ("blind", False, 16, {"away_steps": 3, "stall_ticks": 4}),
-    ("blind", False, 8, {"outside_ticks": 5, "retrace": 1.0, "search_doublings": 1}),
-    ("blind", False, 8, {"outside_ticks": 5, "search_doublings": -1}),
+CASES = [  # (strategy, vision, n_directions, params, BC firing rate)
+    ("wall_follow", True, 8, {}, 0.15),
+    ("wall_follow", True, 8, {"leave_obstacles": False, "probe_after": 20}, 0.15),
+    (
+        "wall_follow",
+        True,
+        16,
+        {"lap_turn_deg": 90.0, "lap_give_up_deg": 200.0, "lap_min_m": 0.3},
+        0.15,
+    ),
+    ("wall_follow", False, 8, {"adapt_after": 300, "adapt_min": 5}, 0.15),
+    ("explore", True, 8, {"recruit_every": 7, "mean_run_ticks": 50.0}, 0.15),
+    ("blind", False, 8, {"mean_run_ticks": 60.0, "outside_ticks": 15}, 0.15),
+    ("blind", False, 16, {"away_steps": 3, "stall_ticks": 4}, 0.15),
+    ("blind", False, 8, {"outside_ticks": 5, "retrace": 1.0, "search_doublings": 1}, 0.15),
+    ("blind", False, 8, {"outside_ticks": 5, "search_doublings": -1}, 0.15),
+    ("blind", False, 8, {"outside_ticks": 5, "jam_ticks": 3}, 0.6),  # blocked all round
+    ("blind", False, 8, {"outside_ticks": 5, "jam_ticks": 0}, 0.6),  # ... and standing
 ]
 
 
@@ -53,12 +62,12 @@ def _activity(t, f, sdc, bc, h):
                     turn=int(f[8]), first_pc=int(f[9]), heading=lambda h=h: h)  # fmt: skip
 
 
-@pytest.mark.parametrize("name, vision, n, params", CASES)
-def test_shipped_strategy_matches_the_python_reference(name, vision, n, params):
+@pytest.mark.parametrize("name, vision, n, params, bc_rate", CASES)
+def test_shipped_strategy_matches_the_python_reference(name, vision, n, params, bc_rate):
     want_s = ref.make_strategy(name, 11, vision, params, n_directions=n)
     got_s = make_strategy(name, 11, vision, params, n_directions=n)
     changes, last = 0, None
-    for t, f, sdc, bc, h in _activities(5, 6000, n):
+    for t, f, sdc, bc, h in _activities(5, 6000, n, bc_rate):
         act = _activity(t, f, sdc, bc, h)
         want, got = want_s.decide(act), got_s.decide(act)
         assert np.array_equal(got.drive, want.drive), t
@@ -71,19 +80,21 @@ def test_shipped_strategy_matches_the_python_reference(name, vision, n, params):
         assert st["obstacle_laps"] > 0 and st["boundary_laps"] + st["short_laps"] > 0
     if name == "blind":  # and lost: searched, or stood with the search off
         assert (got_s.state["searches"] > 0) == (params.get("search_doublings", 4) >= 0)
+        if bc_rate > 0.5:  # blocked all round: escaped, or stood with the escape off
+            assert (got_s.state["jam_escapes"] > 0) == (params["jam_ticks"] > 0)
     assert got_s.state == want_s.state
     assert got_s.rng.bit_generator.state == want_s.rng.bit_generator.state
 
 
-@pytest.mark.parametrize("name, vision, n, params", CASES)
-def test_the_compiled_loops_entry_is_the_same_rule(name, vision, n, params):
+@pytest.mark.parametrize("name, vision, n, params, bc_rate", CASES)
+def test_the_compiled_loops_entry_is_the_same_rule(name, vision, n, params, bc_rate):
     """``decide(kind, ...)`` (what the compiled loop calls) on a strategy's own arrays
     steps it exactly as ``Strategy.decide``, and a checkpoint round trip of the state
     (``get_state`` / ``set_state``) continues it exactly."""
     a = make_strategy(name, 11, vision, params, n_directions=n)
     b = make_strategy(name, 11, vision, params, n_directions=n)
     drive, clear, scratch = np.zeros(n), np.zeros(n), np.zeros((3, n), np.int64)
-    for t, f, sdc, bc, h in _activities(7, 3000, n):
+    for t, f, sdc, bc, h in _activities(7, 3000, n, bc_rate):
         want = a.decide(_activity(t, f, sdc, bc, h))
         rec = decide(b.KIND, b.params(), b.st, b.rng, f, sdc, bc, h, t, drive, clear, scratch)
         assert np.array_equal(drive, want.drive) and rec == want.recruit, t

@@ -100,6 +100,33 @@ def test_blind_retraces_at_once_when_it_meets_a_wall_outside_the_map():
     assert b.state["reflexes"] == 1
 
 
+def test_blind_backs_out_of_a_place_blocked_all_round():
+    """Recalled borders blocking every step direction (a BC within block_deg of each, no
+    SDC firing) for jam_ticks ticks: the robot backs out the way it came, with a drive
+    above the block, for outside_ticks forward ticks; then on, not the way in. With
+    jam_ticks 0 it stands blocked."""
+    every = np.zeros(36, bool)
+    every[::3] = True  # a BC each 30 degrees: every direction blocked
+    for jam in (50, 0):
+        b = Blind(seed=4, outside_ticks=10, jam_ticks=jam)
+        b.decide(_act(0, pc=True, sdc_dir=3))
+        for t in range(1, 6):  # forward steps along 3: the way the robot came
+            b.decide(_act(t, pc=True, sdc_dir=3))
+        n_jam = jam or 300  # blocked: no SDC, no forward drive
+        decs = [b.decide(_act(t, pc=True, lmc=False, bc=every)) for t in range(6, 6 + n_jam)]
+        assert all(d.drive.max() <= 1.5 for d in decs[:-1])
+        if not jam:
+            assert b.state["jam_escapes"] == 0 and decs[-1].drive.max() <= 1.5
+            continue
+        esc = decs[-1]
+        assert _dir(esc) == 7 and esc.drive.max() == b.escape_drive  # back the way it came
+        assert b.state["mode"] == "escape" and b.state["jam_escapes"] == 1
+        t = 6 + n_jam
+        dirs = [_dir(b.decide(_act(t + i, pc=True, sdc_dir=7, bc=every))) for i in range(10)]
+        assert dirs[:9] == [7] * 9 and dirs[9] != 3  # 10 forward ticks back, then on
+        assert b.state["mode"] == "go"
+
+
 def test_explore_recruit_drive_pulses():
     e = Explore(seed=0, recruit_every=50)
     drives = [e.decide(_act(t, sdc_dir=None)).recruit for t in range(500)]

@@ -18,7 +18,7 @@ from gridbot.world import Maze
 
 def test_report_figures_are_shares_or_null(finished_run):
     rep = json.loads((finished_run / "report.json").read_text())
-    assert rep["report_version"] == REPORT_VERSION == 10
+    assert rep["report_version"] == REPORT_VERSION == 11
     assert all(st["heading_corrections"] is None for st in rep["stages"])  # no anchoring
     assert all(st["position_corrections"] is None for st in rep["stages"])
     shares = [rep[k] for k in ("coverage", "coverage_pc0", "coverage_pc1", "coverage_near",
@@ -47,6 +47,7 @@ def test_report_figures_are_shares_or_null(finished_run):
         assert st["longest_standing_s"] <= st["standing_s"]
         assert (st["stall_reflexes"] is None) == (st["strategy"] != "blind")
         assert (st["lost_searches"] is None) == (st["strategy"] != "blind")
+        assert (st["jam_escapes"] is None) == (st["strategy"] != "blind")
         for k in ("boundary_laps", "obstacle_laps", "short_laps"):
             assert (st[k] is None) == (st["strategy"] != "wall_follow")
     assert rep["stages"][0]["boundary_followed"] > 0.0  # the wall-follower follows walls

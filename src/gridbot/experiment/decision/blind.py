@@ -19,6 +19,8 @@ from gridbot.experiment.decision.base import (
     P_AWAY,
     P_BLOCK_DEG,
     P_BLOCKED,
+    P_ESCAPE_DRIVE,
+    P_JAM,
     P_MEAN_RUN,
     P_OUTSIDE,
     P_RECRUIT,
@@ -27,8 +29,11 @@ from gridbot.experiment.decision.base import (
     P_STALL,
     S_BACK,
     S_BACK_LEFT,
+    S_CAME,
     S_D,
     S_INIT,
+    S_JAM,
+    S_JAM_ESCAPES,
     S_LED_OUT,
     S_LEFT,
     S_MODE,
@@ -44,7 +49,7 @@ from gridbot.experiment.decision.base import (
 )
 from gridbot.experiment.decision.explore import Explore
 
-GO, BACK, LOST = 0, 1, 2
+GO, BACK, LOST, ESCAPE = 0, 1, 2, 3
 
 
 @njit(cache=True, nogil=True)
@@ -59,11 +64,36 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
         st[S_D] = _heading_direction(heading, n)
         st[S_MODE], st[S_OUT], st[S_TRIES] = GO, 0, 0
         st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
+        st[S_CAME] = st[S_D]
     stalled = _stalled(p, st, act)
     if stalled:
         st[S_REFLEXES] += 1
     if pc_active:
         st[S_TRIES] = 0  # the map found: a search is over
+    if act[A_MOVED]:  # the way the robot came: the SDC firing on a forward step
+        for k in range(n):
+            if sdc[k]:
+                st[S_CAME] = k
+                break
+    if st[S_MODE] != ESCAPE and _jammed(p, st, sdc, bc, n):
+        # recalled borders block every direction: back out the way the robot came in,
+        # with a drive above the block (it came that way, so the way is open)
+        st[S_JAM_ESCAPES] += 1
+        st[S_LED_OUT] = st[S_CAME]
+        st[S_BACK] = (st[S_CAME] + n // 2) % n
+        st[S_BACK_LEFT] = int(p[P_OUTSIDE])
+        st[S_MODE] = ESCAPE
+    if st[S_MODE] == ESCAPE:
+        st[S_BACK_LEFT] -= act[A_LMC]
+        if not stalled and st[S_BACK_LEFT] > 0:
+            drive[st[S_BACK] % n] = p[P_ESCAPE_DRIVE]
+            return p[P_RECRUIT]
+        _clearance(bc, n, clear)  # backed out (or met a wall): on, not the way in
+        st[S_MODE], st[S_OUT] = GO, 0
+        st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch, bc,
+                        p[P_BLOCK_DEG])  # fmt: skip
+        st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
+        stalled = False
     if st[S_MODE] == GO:
         st[S_LEFT] -= 1
         if pc_active:
@@ -124,6 +154,30 @@ def _reach(p, st):  # pragma: no cover
     """How far (forward-drive ticks) an excursion out of the map goes: ``outside_ticks``,
     doubled for each search excursion up to ``search_doublings`` times."""
     return p[P_OUTSIDE] * 2.0 ** min(st[S_TRIES], max(p[P_SEARCH], 0.0))
+
+
+@njit(cache=True, nogil=True)
+def _jammed(p, st, sdc, bc, n):  # pragma: no cover
+    """Blocked all round: ``jam_ticks`` ticks in a row with no SDC firing and a firing BC
+    within ``block_deg`` of every step direction (the count then starts again; 0: never)."""
+    if p[P_JAM] <= 0:
+        return False
+    all_blocked = True
+    for k in range(n):
+        if sdc[k]:
+            all_blocked = False
+            break
+    if all_blocked:
+        nb = bc.size
+        for k in range(n):
+            if not _blocked(bc, nb, k * 360.0 / n, p[P_BLOCK_DEG]):
+                all_blocked = False
+                break
+    st[S_JAM] = st[S_JAM] + 1 if all_blocked else 0
+    if st[S_JAM] >= p[P_JAM]:
+        st[S_JAM] = 0
+        return True
+    return False
 
 
 @njit(cache=True, nogil=True)
@@ -225,6 +279,14 @@ class Blind(Explore):
     stops instead, as before 2026-12-24; it stood still for up to the whole blind stage
     (docs/results.md).
 
+    Where the recalled borders block every step direction (``jam_ticks`` ticks with a BC
+    within ``step.block_deg`` of each and no SDC firing: the coarse recall, as a field
+    recalls every wall seen anywhere in it) the robot backs out the way it came
+    in: it drives the step direction opposite the last one that fired on a forward step
+    with ``escape_drive``, a drive above the block, for ``outside_ticks`` forward ticks
+    (``jam_escapes`` in the state counts them), then goes on as at a recalled border but
+    not the way in. ``jam_ticks: 0`` stands still instead (the rule before report v11).
+
     A direction is left when a recalled border comes within ``avoid_deg`` of it, when its
     SDC stays silent (blocked); the new one is the clearest direction at most
     ``away_steps`` steps (2 of 45°: 90°) from the old (0: the nearest clear one), so
@@ -254,16 +316,25 @@ class Blind(Explore):
     #: lost (a retrace found no PC): search excursions, each twice as long as the last up
     #: to ``2 ** search_doublings x outside_ticks`` (-1: stand still instead)
     search_doublings: int = 4
+    #: blocked all round for this many ticks (a BC within ``block_deg`` of every step
+    #: direction, no SDC firing): back out the way the robot came (0: stand still)
+    jam_ticks: int = 100
+    #: the escape's SDC drive: above the block of the 7 BCs of a ``block_deg`` 30° window
+    #: at ``step.block_weight`` 10 on the SDC output, where the drive counts at
+    #: ``step.hold_drive`` 0.5 (0.5 x 200 > 70); raise it with a stronger block
+    escape_drive: float = 200.0
 
     rule: ClassVar = staticmethod(blind_rule)
     KIND: ClassVar[int] = KIND_BLIND
-    MODES: ClassVar[tuple[str, ...]] = ("go", "back", "lost")
+    MODES: ClassVar[tuple[str, ...]] = ("go", "back", "lost", "escape")
     KEYS: ClassVar[tuple[str, ...]] = ("d", "out", "left", "back", "back_left", "led_out",
-                                       "stall", "reflexes", "tries", "searches")  # fmt: skip
+                                       "stall", "reflexes", "tries", "searches", "came", "jam",
+                                       "jam_escapes")  # fmt: skip
 
     def params(self) -> np.ndarray:
         p = super().params()
         p[P_OUTSIDE], p[P_AVOID], p[P_RETRACE] = self.outside_ticks, self.avoid_deg, self.retrace
         p[P_AWAY], p[P_STALL] = self.away_steps, self.stall_ticks
-        p[P_SEARCH] = self.search_doublings
+        p[P_SEARCH], p[P_JAM] = self.search_doublings, self.jam_ticks
+        p[P_ESCAPE_DRIVE] = self.escape_drive
         return p

@@ -29,8 +29,9 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: ``drift_net_deg``); 9 adds the graded comparator's (``fast_*``), counts no rotation
 #: charge in the ``heading: false`` ablation, and adds the wall memory's position
 #: corrections per stage (``position_corrections``: None without it); 10 adds the blind
-#: strategy's search excursions when lost (``lost_searches`` per stage)
-REPORT_VERSION = 10
+#: strategy's search excursions when lost (``lost_searches`` per stage); 11 its escapes
+#: from places whose recalled borders block every direction (``jam_escapes`` per stage)
+REPORT_VERSION = 11
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -126,6 +127,8 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
                 "stall_reflexes": state.get("reflexes", 0 if st.strategy == "blind" else None),
                 # the blind strategy's search excursions when lost (None: it has none)
                 "lost_searches": state.get("searches", 0 if st.strategy == "blind" else None),
+                # ... and its escapes from a place blocked all round (None: it has none)
+                "jam_escapes": state.get("jam_escapes", 0 if st.strategy == "blind" else None),
                 # the wall compass's comparator spikes (None: no anchoring)
                 "heading_corrections": corrections.get(sp.name),
                 "position_corrections": moved.get(sp.name),
@@ -225,12 +228,13 @@ def markdown(rep: dict) -> str:
         "",
         "| stage | robot time | path | reach (free space within 0.25 m) | boundary followed "
         "| standing still (longest) | turning in place | contacts: onsets / events / seconds "
-        "| stall reflexes | lost searches |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| stall reflexes | lost searches | escapes (blocked all round) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for st in rep["stages"]:
         c = rep["contacts"][st["name"]]
         reflexes, searches = st.get("stall_reflexes"), st.get("lost_searches")
+        jams = st.get("jam_escapes")
         lines.append(
             f"| {st['name']} | {st['seconds'] / 60:.1f} min | {st['distance_m']:.1f} m | "
             f"{_f(st['reach'], '.2f')} | {_f(st['boundary_followed'], '.2f')} | "
@@ -238,7 +242,8 @@ def markdown(rep: dict) -> str:
             f"{st['turning_in_place_s']:.0f} s | "
             f"{c['onsets']} / {c['events']} / {c['seconds']:.1f} | "
             f"{'–' if reflexes is None else reflexes} | "
-            f"{'–' if searches is None else searches} |"
+            f"{'–' if searches is None else searches} | "
+            f"{'–' if jams is None else jams} |"
         )
     bp, ba = rep["blind_path_map"], rep["blind_bc_agreement"]
     area = rep["field_area_m2"]
