@@ -73,6 +73,13 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
     assert rep["blind_path_map"]["n"] == pytest.approx(blind / 0.1, abs=1)
     for fig in FIGURES:
         assert (out / "figures" / fig).stat().st_size > 10_000, fig
+    # the run folder's own config.yaml runs the run again, its seed the default
+    again = tmp_path / "again"
+    assert main(["run", "--config", str(out / "config.yaml"), "--out", str(again),
+                 "--no-progress"]) == 0  # fmt: skip
+    rep2 = json.loads((again / "report.json").read_text())
+    assert rep2["seed"] == 2 and rep2["stages"] == rep["stages"]
+    assert rep2["map_precision"] == rep["map_precision"]
 
 
 @pytest.mark.parametrize(
@@ -92,6 +99,7 @@ def test_run_leaves_config_recording_report_and_figures(tmp_path, capsys):
             ": not valid YAML: line 3, column 1: expected ',' or ']', but got '<scalar>'",
         ),
         ("- a list\n", ": must be a mapping with protocol: and/or connectome: sections"),
+        ("seed: -3\n", ": seed -3: must be a whole number from 0 to 2^64 - 1"),
     ],
 )
 def test_bad_config_is_a_clear_error_naming_the_file(tmp_path, capsys, text, message):

@@ -28,7 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--config",
         metavar="FILE",
         help="YAML with a protocol: and/or a connectome: section; a protocol: section "
-        "cannot go with --quick",
+        "cannot go with --quick. A run folder's config.yaml works as it is (its seed: is "
+        "the default --seed), to run a run again",
     )
     parser.add_argument(
         "--seed",
@@ -145,7 +146,13 @@ def protocol_and_config(args: argparse.Namespace):
                 f"--config {path}: must be a mapping with protocol: and/or connectome: "
                 f"sections (got {type(data).__name__})"
             )
-        check_keys(f"--config {path}", data, ["protocol", "connectome"])
+        check_keys(f"--config {path}", data, ["protocol", "connectome", "seed"])
+        if "seed" in data:  # a run folder's own config.yaml: its seed is the default
+            from gridbot.experiment.api import check_seed
+
+            seed = check_seed(data["seed"], f"--config {path}: seed")
+            if args.seed is None and getattr(args, "seeds", None) is None:
+                args.seed = seed
         if "protocol" in data:
             protocol = Protocol.from_dict(data["protocol"], where=f"--config {path}: protocol")
             if preset:  # never run the file's protocol when --quick asked for 10 minutes
