@@ -154,6 +154,28 @@ def test_another_spec_or_a_folder_that_is_no_sweep_is_refused(tmp_path, capsys):
         run_sweep(parse_spec({}), tmp_path / "x", scheduler="tcp://nowhere:1", workers=2)
 
 
+def test_a_point_whose_world_outgrows_its_place_code_is_refused_before_any_folder(tmp_path, capsys):
+    """The 8.4 m office fits the default place code (35 m, kept unique by the gate
+    module) but not one without the gate (7 m): the sweep names that point and the
+    setting, and makes no folder at all."""
+    from pathlib import Path
+
+    from gridbot.experiment.sweeps.spec import load_spec
+
+    office = Path(__file__).resolve().parents[2] / "worlds" / "office.yaml"
+    spec = {"protocol": {"stages": TINY["stages"]}, "worlds": {"office": str(office)},
+            "axes": {"connectome.place.gate_layer": {"gate": 4, "none": None}}}  # fmt: skip
+    out = tmp_path / "sweep"
+    assert main(["sweep", _write_spec(tmp_path, spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "point world=office,gate_layer=none,seed=1" in err
+    assert "larger than max_extent = 7.0 m" in err and "place fields repeat every 7 m" in err
+    assert not out.exists()
+    spec["axes"]["connectome.place.gate_layer"].pop("none")  # the default's range: it fits
+    points = load_spec(_write_spec(tmp_path, spec)).points()
+    assert [p.name for p in points] == ["world=office,gate_layer=gate,seed=1"]
+
+
 def test_summary_plots_take_every_axis_and_leave_out_unfinished_runs(tmp_path):
     from gridbot.experiment.sweeps.spec import parse_spec
     from gridbot.experiment.sweeps.table import summary_plots

@@ -120,15 +120,20 @@ class Connectome:
         return self._unique_range
 
     def place_range(self) -> float:
-        """Per-axis range (m) over which a place field is unique: the least common multiple
-        of the GC modules the place code reads (``place.layer_weights`` above 0) and of its
-        gate module (``place.gate_layer``: 35 m by default). Another module of weight 0
-        widens the decoder's range, not the place fields': they repeat at this range. No
-        world may be larger."""
-        gate = self.config.place.gate_layer  # the gate module keeps the fields unique too
-        used = [s for k, (s, w) in enumerate(zip(self.gc_spacing, self.config.pc_layer_weights,
-                                                  strict=True)) if w > 0 or k == gate]  # fmt: skip
-        return _lcm(used)
+        """Per-axis range (m) over which a place field is unique (:func:`place_range`)."""
+        return place_range(self.config)
+
+
+def place_range(config: ConnectomeConfig) -> float:
+    """Per-axis range (m) over which a place field of ``config`` is unique: the least
+    common multiple of the GC modules the place code reads (``place.layer_weights`` above
+    0) and of its gate module (``place.gate_layer``: 35 m by default). Another module of
+    weight 0 widens the decoder's range, not the place fields': they repeat at this
+    range. No world may be larger. Read from the config alone (no network is built)."""
+    gate = config.place.gate_layer  # the gate module keeps the fields unique too
+    used = [s for k, (s, w) in enumerate(zip(config.grid.spacings, config.pc_layer_weights,
+                                              strict=True)) if w > 0 or k == gate]  # fmt: skip
+    return _lcm(used)
 
 
 def _lcm(spacings) -> float:

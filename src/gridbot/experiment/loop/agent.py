@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from gridbot.connectome import Activity, Brain, Connectome
+from gridbot.connectome import Activity, Brain, Connectome, ConnectomeConfig
 from gridbot.experiment.decision import Decision, Strategy
 from gridbot.experiment.protocol import (
     Protocol,
@@ -38,7 +38,6 @@ class Agent:
     """World stack + brain of one run (``seed`` is the run seed)."""
 
     def __init__(self, maze: Any, protocol: Protocol, seed: int, connectome_config: Any = None):
-        from gridbot.connectome import ConnectomeConfig
         from gridbot.world import MazeWorld
 
         self.maze = maze
@@ -50,7 +49,7 @@ class Agent:
         self.conn = Connectome(connectome_config)
         cfg = self.conn.config
 
-        check_world_size(maze, self.conn)
+        check_world_size(maze, self.conn.config)
         self.base = MazeWorld(
             maze,
             seed=derive_int(seed, "world"),
@@ -156,20 +155,22 @@ def build_fault_stack(base: Any, protocol: Protocol, seed: int) -> tuple[Any, di
     return world, faults
 
 
-def check_world_size(maze: Any, conn: Connectome) -> None:
-    """Refuse a world larger than the place code's unique range (``place_range``), naming
-    the settings that give it: place fields would repeat inside the world."""
+def check_world_size(maze: Any, config: ConnectomeConfig) -> None:
+    """Refuse a world larger than the place code's unique range (``place_range``) of
+    ``config``, naming the settings that give it: place fields would repeat inside the
+    world."""
+    from gridbot.connectome.connectome import place_range
     from gridbot.errors import WorldError
 
-    cfg = conn.config
+    cfg, limit = config, place_range(config)
     try:
-        maze.check_extent(conn.place_range())
+        maze.check_extent(limit)
     except WorldError as exc:
         used = [s for s, w in zip(cfg.grid.spacings, cfg.pc_layer_weights, strict=True) if w > 0]
         raise WorldError(
-            f"{exc}: place fields repeat every {conn.place_range():g} m, the least common "
+            f"{exc}: place fields repeat every {limit:g} m, the least common "
             f"multiple of the GC modules the place code reads ({used} m: "
             f"connectome.grid.spacings {list(cfg.grid.spacings)} with place.layer_weights "
             f"{[round(w, 6) for w in cfg.pc_layer_weights]}); give a world within "
-            f"{conn.place_range():g} m (crop the map), or change those settings"
+            f"{limit:g} m (crop the map), or change those settings"
         ) from None

@@ -214,7 +214,7 @@ def run_open_loop(
     conn = Connectome(connectome_config)
     from gridbot.experiment.loop.agent import check_world_size
 
-    check_world_size(maze, conn)
+    check_world_size(maze, conn.config)
     out.mkdir(parents=True, exist_ok=True)
     cfg = {
         "seed": int(seed),

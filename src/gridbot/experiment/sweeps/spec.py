@@ -111,7 +111,33 @@ class SweepSpec:
             )
             axes = tuple((a.path, a.column_value(k)) for a, k in zip(self.axes, ks, strict=True))
             out.append(Point(name, wl, wf, seed, axes, doc["protocol"], doc["connectome"]))
+        _check_sizes(out, self.where)
         return out
+
+
+def _check_sizes(points: list[Point], where: str) -> None:
+    """Refuse, before any folder is made, a point whose world is larger than the place
+    code's unique range of its own connectome (the check each run makes, naming the
+    point and the settings)."""
+    from gridbot.connectome.config import ConnectomeConfig
+    from gridbot.experiment.loop.agent import check_world_size
+    from gridbot.world import Maze
+
+    mazes: dict = {}
+    checked: set = set()
+    for p in points:
+        key = (p.world_file, repr(p.connectome))
+        if key in checked:
+            continue
+        checked.add(key)
+        if p.world_file not in mazes:
+            mazes[p.world_file] = (Maze.from_yaml(p.world_file, max_extent=math.inf)
+                                   if p.world_file else Maze.default())  # fmt: skip
+        config = ConnectomeConfig.from_dict(p.connectome) if p.connectome else ConnectomeConfig()
+        try:
+            check_world_size(mazes[p.world_file], config)
+        except GridbotError as exc:
+            raise type(exc)(f"{where}: point {p.name}: {exc}") from None
 
 
 # ---- setting a field by its dotted path --------------------------------------------------------
@@ -274,7 +300,7 @@ def _worlds(given: Any, where: str, base_dir: Path) -> tuple[tuple[str, str | No
             out.append((str(label), None))
             continue
         path = (base_dir / file).resolve()
-        try:  # its size is checked by the run against its connectome's place code
+        try:  # its size is checked per point, against that point's place code
             Maze.from_yaml(path, max_extent=math.inf)
         except GridbotError as exc:
             raise ValidationError(f"{where}: worlds: {file!r}: {exc}") from None
