@@ -88,11 +88,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
         if not stalled and st[S_BACK_LEFT] > 0:
             drive[st[S_BACK] % n] = p[P_ESCAPE_DRIVE]
             return p[P_RECRUIT]
-        _clearance(bc, n, clear)  # backed out (or met a wall): on, not the way in
-        st[S_MODE], st[S_OUT] = GO, 0
-        st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch, bc,
-                        p[P_BLOCK_DEG])  # fmt: skip
-        st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
+        _go_on(p, st, rng, bc, n, clear, scratch)  # backed out (or met a wall)
         stalled = False
     if st[S_MODE] == GO:
         st[S_LEFT] -= 1
@@ -132,11 +128,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
                 st[S_MODE], st[S_OUT] = GO, 0
                 st[S_LEFT] = int(10.0 * _reach(p, st))
         elif pc_active or st[S_BACK_LEFT] <= 0 or is_blocked:
-            _clearance(bc, n, clear)
-            st[S_MODE], st[S_OUT] = GO, 0
-            st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch, bc,
-                            p[P_BLOCK_DEG])  # fmt: skip
-            st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
+            _go_on(p, st, rng, bc, n, clear, scratch)
         else:
             drive[st[S_BACK] % n] = DRIVE
             return p[P_RECRUIT]
@@ -147,6 +139,17 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             return p[P_RECRUIT]
     drive[st[S_D] % n] = DRIVE
     return p[P_RECRUIT]
+
+
+@njit(cache=True, nogil=True)
+def _go_on(p, st, rng, bc, n, clear, scratch):  # pragma: no cover
+    """The end of a retrace or an escape: go on in a new direction, not the one that led
+    out (``led_out``), with a new run length."""
+    _clearance(bc, n, clear)
+    st[S_MODE], st[S_OUT] = GO, 0
+    st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch, bc,
+                    p[P_BLOCK_DEG])  # fmt: skip
+    st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
 
 
 @njit(cache=True, nogil=True)

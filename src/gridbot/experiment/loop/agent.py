@@ -162,15 +162,17 @@ def check_world_size(maze: Any, config: ConnectomeConfig) -> None:
     from gridbot.connectome.connectome import place_range
     from gridbot.errors import WorldError
 
-    cfg, limit = config, place_range(config)
+    limit = place_range(config)
     try:
         maze.check_extent(limit)
     except WorldError as exc:
-        used = [s for s, w in zip(cfg.grid.spacings, cfg.pc_layer_weights, strict=True) if w > 0]
+        used = [
+            s for s, w in zip(config.grid.spacings, config.pc_layer_weights, strict=True) if w > 0
+        ]
         raise WorldError(
             f"{exc}: place fields repeat every {limit:g} m, the least common "
             f"multiple of the GC modules the place code reads ({used} m: "
-            f"connectome.grid.spacings {list(cfg.grid.spacings)} with place.layer_weights "
-            f"{[round(w, 6) for w in cfg.pc_layer_weights]}); give a world within "
+            f"connectome.grid.spacings {list(config.grid.spacings)} with place.layer_weights "
+            f"{[round(w, 6) for w in config.pc_layer_weights]}); give a world within "
             f"{limit:g} m (crop the map), or change those settings"
         ) from None
