@@ -96,7 +96,7 @@ def test_step_writes_the_same_ports_as_port_values(conn):
         scan, colour = box.scan(pose, angles)
         scan = np.where(rng.random(scan.size) < 0.1, np.nan, scan)
         args = (scan, colour, (0.25 * rng.random(), 0.8 * rng.normal()), rng.random(8),
-                float(rng.random() < 0.3))  # fmt: skip
+                float(rng.random() < 0.3), 10.0 * rng.random())  # fmt: skip
         assert a.step_ports(a.port_values(*args)) == b.step(*args), k
         assert np.array_equal(a.sim.built.spiked, b.sim.built.spiked), k
         assert np.array_equal(a.sim.built.v, b.sim.built.v), k
@@ -116,7 +116,7 @@ def test_compiled_odometry_encoder_equals_encoder(brain):
     for v, w in readings:
         d_ref, rot_ref = ref.odometry(v, w)
         encode(cb.fb, cb.bi, cb.bf, cb.search, cb.in_fov, cb.offset, cb.stats, cb.drive, scan,
-               colour, v, w, 0.0, cb.anchor)  # fmt: skip
+               colour, v, w, 0.0, cb.anchor, 0.0)  # fmt: skip
         e = int(cb.bi[BI_EXT])
         got_d = cb.fb[e + sl["speed"].start : e + sl["speed"].start + 2]
         got_rot = cb.fb[e + sl["rot"].start : e + sl["rot"].start + 2]
@@ -125,3 +125,62 @@ def test_compiled_odometry_encoder_equals_encoder(brain):
     cb.push()
     assert brain.encoder.stats.bad_ticks == ref.stats.bad_ticks == 3
     assert brain.encoder.stats.speed_clipped == ref.stats.speed_clipped == 1
+
+
+def test_the_load_cell_fires_at_the_drive_load_threshold(conn):
+    """The load cell fires on a tick whose drive load (newtons) reaches
+    ``motor.load_threshold``, never for a reading that is not finite; the compiled
+    encoder writes the same current as ``Brain.step``; ``load_threshold: null`` builds
+    the network without it."""
+    from dataclasses import replace
+
+    from gridbot.connectome import Connectome
+    from gridbot.connectome.compiled import BI_EXT, CompiledBrain, encode
+
+    cfg = conn.config
+    assert cfg.motor.load_threshold == "auto" and not cfg.motor.load_cell  # unresolved: none
+    assert cfg.motor.resolved(False).load_threshold is None  # ideal odometry: none
+    wheel = Connectome(replace(cfg, motor=cfg.motor.resolved(True)))  # a real robot's: 5 N
+    thr = wheel.config.motor.load_threshold
+    assert thr == 5.0
+    brain = Brain(wheel, seed=0)
+    brain.reset(heading_deg=0.0)
+    scan, colour = np.full(64, np.nan), np.full(64, -1, np.int64)
+    loads = [0.0, 4.9, thr, 13.3, np.nan, np.inf, -20.0, 0.9 * thr, 2 * thr]
+    fired = []
+    for load in loads:
+        brain.step(scan, colour, (0.0, 0.0), None, 0.0, load)
+        fired.append(brain.activity(0).loaded)
+    assert fired == [False, False, True, True, False, False, False, False, True]
+    cb = CompiledBrain(brain)
+    at = int(cb.bi[BI_EXT]) + brain.sim.built.pop_slices["load"].start
+    for load in loads:
+        encode(cb.fb, cb.bi, cb.bf, cb.search, cb.in_fov, cb.offset, cb.stats, cb.drive, scan,
+               colour, 0.0, 0.0, 0.0, cb.anchor, load)  # fmt: skip
+        assert cb.fb[at] == brain.port_values(scan, colour, (0.0, 0.0), load=load)["load"]
+    off = Brain(Connectome(replace(cfg, motor=replace(cfg.motor, load_threshold=None))))
+    assert "load" not in off.sim.built.pop_slices  # the network before report v12
+    off.reset(heading_deg=0.0)
+    off.step(scan, colour, (0.0, 0.0), None, 0.0, 1e6)
+    assert not off.activity(0).loaded
+    cb = CompiledBrain(off)  # and the compiled encoder writes no load port there
+    before = cb.fb.copy()
+    encode(cb.fb, cb.bi, cb.bf, cb.search, cb.in_fov, cb.offset, cb.stats, cb.drive, scan,
+           colour, 0.0, 0.0, 0.0, cb.anchor, 1e6)  # fmt: skip
+    ext = int(cb.bi[BI_EXT])
+    assert np.array_equal(cb.fb[ext + off.sim.built.pop_slices["lmc"].start :],
+                          before[ext + off.sim.built.pop_slices["lmc"].start :])  # fmt: skip
+
+
+def test_the_load_threshold_is_newtons_null_or_auto():
+    """``motor.load_threshold`` from a config file: newtons, null or ``auto``; anything
+    else is refused naming the field."""
+    from gridbot.connectome import ConnectomeConfig
+
+    def motor(value):
+        return ConnectomeConfig.from_dict({"motor": {"load_threshold": value}}).motor
+
+    assert not motor("auto").load_cell and not motor(None).load_cell and motor(8).load_cell
+    for bad in ("often", -1.0, 0.0):
+        with pytest.raises(ValidationError, match="MotorConfig.load_threshold"):
+            motor(bad)

@@ -4,6 +4,7 @@ closed loop, and the default connectome unchanged by either."""
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -21,8 +22,11 @@ from gridbot.errors import ValidationError
 #: (quick and full protocol, seed 1: docs/performance.md). Changed again when the 35 m
 #: gate module became the default (a place code unique over 35 m: a 20 x 20 GC module,
 #: the veto cells): in the default maze every population of before spikes as before
-#: (docs/results.md, *Worlds up to 30 m*).
+#: (docs/results.md, *Worlds up to 30 m*). The load cell (report v12) is built only with
+#: a real robot's odometry (``motor.load_threshold: auto``, resolved by the run): with it
+#: the network is ``WITH_LOAD_CELL_SHA256``, the default's and one input cell more.
 DEFAULT_NETWORK_SHA256 = "64b03861a52b291d4769d29135627697057baaaf44292229c399cda177e238b7"
+WITH_LOAD_CELL_SHA256 = "57cf11057321288d3cfccf71735ada6282ec1c986e287a21531f9af5b074c359"
 
 
 def network_digest(conn: Connectome) -> str:
@@ -45,6 +49,11 @@ def test_the_default_connectome_is_unchanged():
     assert sum(p.size for p in conn.network.populations.values()) == 3457  # 2552 + the gate
     assert conn.config.sensory.n_offsets == 59 and not conn.config.sensory.full_circle
     assert network_digest(conn) == DEFAULT_NETWORK_SHA256
+    cfg = conn.config
+    assert network_digest(Connectome(replace(cfg, motor=replace(cfg.motor, load_threshold=None)))
+                          ) == DEFAULT_NETWORK_SHA256  # fmt: skip
+    wheel = Connectome(replace(cfg, motor=cfg.motor.resolved(True)))  # a real robot's
+    assert wheel.n_neurons == 3458 and network_digest(wheel) == WITH_LOAD_CELL_SHA256
 
 
 def _conn(fov: float) -> Connectome:

@@ -284,11 +284,12 @@ class Blind(Explore):
         return False
 
     def _stalled(self, act: Activity) -> bool:
-        """Forward drive without forward speed spikes for ``stall_ticks`` ticks, in any
-        mode; the count starts again after each reflex."""
+        """Forward drive without forward speed spikes, or with the load cell firing, for
+        ``stall_ticks`` ticks, in any mode; the count starts again after each reflex."""
         s = self.state
-        if act.moved or not act.lmc:
-            s["stall"] = 0 if act.moved else s.get("stall", 0)
+        free = act.moved and not act.loaded  # a speed spike while the drive does not push
+        if free or not act.lmc:
+            s["stall"] = 0 if free else s.get("stall", 0)
             return False
         s["stall"] = s.get("stall", 0) + 1
         if 0 < self.stall_ticks <= s["stall"]:

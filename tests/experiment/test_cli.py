@@ -250,6 +250,7 @@ def test_a_world_larger_than_the_grid_code_is_refused_before_anything_is_made(tm
     err = capsys.readouterr().err
     assert "larger than max_extent = 35.0 m" in err and "place fields repeat every 35 m" in err
     assert "connectome.grid.spacings [0.25, 0.7, 1.0, 7.0, 35.0]" in err
+    assert "place.gate_layer 4, its gate module, layer 4" in err  # the 35 m of the range
     assert not out.exists()
     office = Path(__file__).resolve().parents[2] / "worlds" / "office.yaml"
     four = tmp_path / "four.yaml"
@@ -260,6 +261,7 @@ def test_a_world_larger_than_the_grid_code_is_refused_before_anything_is_made(tm
     assert "the world is 8.40 m x 6.40 m, larger than max_extent = 7.0 m" in err
     assert "connectome.grid.spacings [0.25, 0.7, 1.0, 7.0]" in err and "35" not in err
     assert "place fields repeat every 7 m" in err and "place.layer_weights" in err
+    assert "place.gate_layer None, no gate module" in err
     assert not out.exists()
     # (the default five spacings written out keep the gate: turned off here by name)
     five = {"grid": {"spacings": [0.25, 0.7, 1.0, 7.0, 35.0], "n_side": 10},

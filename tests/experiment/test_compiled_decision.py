@@ -16,7 +16,8 @@ def _activities(seed: int, n_ticks: int, n: int, bc_rate: float = 0.15):
     """Random but sticky activity: runs of SDC silence, PCs on and off, BC bursts (each BC
     firing with ``bc_rate``: at 0.6 nearly every burst blocks all round)."""
     rng = np.random.default_rng(seed)
-    flags = np.zeros(10, np.int64)
+    load_rng = np.random.default_rng(seed + 1000)  # its own stream: the others as before
+    flags = np.zeros(11, np.int64)
     sdc = np.zeros(n, bool)
     bc = np.zeros(36, bool)
     spin = 0
@@ -24,6 +25,7 @@ def _activities(seed: int, n_ticks: int, n: int, bc_rate: float = 0.15):
         if rng.random() < 0.05:
             flags[:8] = rng.random(8) < [0.5, 0.3, 0.02, 0.2, 0.6, 0.1, 0.1, 0.5]
             flags[9] = rng.integers(-1, 12)  # the oldest PC firing (-1: none)
+            flags[10] = load_rng.random() < 0.2  # the load cell (pushing against a wall)
         if rng.random() < 0.01:
             spin = int(rng.integers(-1, 2))  # turning one way for a while: laps close
         flags[8] = spin if rng.random() < 0.8 else 0
@@ -59,7 +61,8 @@ def _activity(t, f, sdc, bc, h):
     return Activity(tick=t, sdc=sdc, bc=bc, pc0_active=bool(f[0]), pc1_active=bool(f[1]),
                     pc_recruited=bool(f[2]), border_near=bool(f[3]), lmc=bool(f[4]),
                     near_left=bool(f[5]), near_right=bool(f[6]), moved=bool(f[7]),
-                    turn=int(f[8]), first_pc=int(f[9]), heading=lambda h=h: h)  # fmt: skip
+                    turn=int(f[8]), first_pc=int(f[9]), loaded=bool(f[10]),
+                    heading=lambda h=h: h)  # fmt: skip
 
 
 @pytest.mark.parametrize("name, vision, n, params, bc_rate", CASES)

@@ -5,13 +5,14 @@ import numpy as np
 from gridbot.experiment.decision import Activity, Blind, Explore
 
 
-def _act(tick, *, pc=False, lmc=True, sdc_dir=None, heading=90.0, moved=None, bc=None):
+def _act(tick, *, pc=False, lmc=True, sdc_dir=None, heading=90.0, moved=None, bc=None,
+         loaded=False):  # fmt: skip
     sdc = np.zeros(8, bool)
     if sdc_dir is not None:
         sdc[sdc_dir] = True
     return Activity(tick=tick, sdc=sdc, bc=np.zeros(36, bool) if bc is None else bc,
                     pc0_active=pc, pc1_active=False, pc_recruited=False, border_near=False,
-                    lmc=lmc, moved=lmc if moved is None else moved,
+                    lmc=lmc, moved=lmc if moved is None else moved, loaded=loaded,
                     heading=lambda: heading)  # fmt: skip
 
 
@@ -230,6 +231,23 @@ def test_blind_turns_away_when_stalled():
     moving = Blind(seed=0, stall_ticks=12)  # the same drive while moving: keeps going
     moving.decide(_act(0, pc=True, sdc_dir=2))
     assert all(_dir(moving.decide(_act(t, pc=True, sdc_dir=2))) == 2 for t in range(1, 40))
+
+
+def test_blind_feels_a_wall_by_the_drive_load_while_the_wheels_slip():
+    """With slipping wheels the speed cell keeps firing against a wall; the load cell
+    firing with it for ``stall_ticks`` ticks is the same stall: the robot backs off."""
+    b = Blind(seed=0, stall_ticks=12)
+    d0 = _dir(b.decide(_act(0, pc=True, sdc_dir=2)))
+    for t in range(1, 12):
+        assert _dir(b.decide(_act(t, pc=True, sdc_dir=d0, loaded=True))) == d0
+    assert _dir(b.decide(_act(12, pc=True, sdc_dir=d0, loaded=True))) == (d0 + 4) % 8
+    assert b.state["reflexes"] == 1
+    brief = Blind(seed=0, stall_ticks=12)  # loaded for 11 ticks, then moving freely
+    brief.decide(_act(0, pc=True, sdc_dir=2))
+    for t in range(1, 12):
+        brief.decide(_act(t, pc=True, sdc_dir=2, loaded=True))
+    assert all(_dir(brief.decide(_act(t, pc=True, sdc_dir=2))) == 2 for t in range(12, 60))
+    assert brief.state["reflexes"] == 0
 
 
 def test_blind_turns_by_the_smallest_clear_step():

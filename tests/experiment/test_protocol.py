@@ -141,12 +141,20 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     ideal = RunData(tmp_path / "ideal")
     assert "hd_cmp" not in ideal.layers and not ideal.connectome_config.anchoring.on
     assert "veto" in ideal.layers and ideal.brain.conn.n_neurons == 3457
+    assert "load" not in ideal.layers and "load" in RunData(tmp_path / "wheel").layers
+    assert saved["connectome"]["motor"]["load_threshold"] is None  # auto, resolved: ideal
+    wheel_saved = yaml.safe_load((tmp_path / "wheel" / "config.yaml").read_text())
+    assert wheel_saved["connectome"]["motor"]["load_threshold"] == 5.0
+    # a config of before report v12 (no motor.load_threshold) reads without it
+    del saved["connectome"]["motor"]["load_threshold"]
+    (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
+    assert RunData(tmp_path / "ideal").connectome_config.motor.load_threshold is None
     # a folder of before (no connectome section) ran the four modules, the token port
     del saved["connectome"]
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
     old = RunData(tmp_path / "ideal").connectome_config
     assert old.grid.spacings == (0.25, 0.7, 1.0, 7.0) and old.place.gate_layer is None
-    assert old.place.token_port and not old.anchoring.on
+    assert old.place.token_port and not old.anchoring.on and old.motor.load_threshold is None
 
 
 def test_the_pool_is_sized_from_the_world(tiny_protocol, tmp_path, capsys):

@@ -1,5 +1,5 @@
 """The compiled world step (MuJoCo's C functions called from numba) is MazeWorld.step:
-the same pose, scan, colours, odometry and contact onsets, tick by tick."""
+the same pose, scan, colours, odometry, drive load and contact onsets, tick by tick."""
 
 import numpy as np
 import pytest
@@ -22,9 +22,9 @@ def test_compiled_step_equals_python_step(rate_hz, noise, camera):
     cw = CompiledWorld(co)
     fns = functions()[:3]  # mj_step1, mj_step2, memcpy
     n = len(co.ray_angles)
-    out_scan, out_colour, odo = np.zeros(n), np.zeros(n, np.int64), np.zeros(2)
+    out_scan, out_colour, odo = np.zeros(n), np.zeros(n, np.int64), np.zeros(3)
     rng = np.random.default_rng(0)
-    onsets = frames = 0
+    onsets = frames = loaded = 0
     last = None
     for t in range(4000):
         if t % 150 == 0:  # long straight pushes reach the walls
@@ -34,14 +34,16 @@ def test_compiled_step_equals_python_step(rate_hz, noise, camera):
         out_scan[:], out_colour[:] = cw.scan, cw.colour
         np.testing.assert_array_equal(out_scan, obs.scan, err_msg=str(t))
         np.testing.assert_array_equal(out_colour, obs.colour, err_msg=str(t))
-        np.testing.assert_array_equal(odo, obs.odometry, err_msg=str(t))
+        np.testing.assert_array_equal(odo[:2], obs.odometry, err_msg=str(t))
+        assert odo[2] == obs.load, t
+        loaded += obs.load >= 5.0
         assert flags & 1 == obs.new_collisions, t
         assert bool(flags & 2) == obs.clipped, t
         np.testing.assert_array_equal(co.data.qpos, py.data.qpos)
         onsets += obs.new_collisions
         frames += last is None or not np.array_equal(obs.scan, last, equal_nan=True)
         last = obs.scan
-    assert onsets >= 3  # contacts were exercised
+    assert onsets >= 3 and loaded > 0  # contacts and pushes were exercised
     assert cw.wi[10] == py.tick and cw.wi[12] == py.clip_count  # tick, clip count
     cw.push(np.zeros(0, np.int64))
     assert co.max_penetration == py.max_penetration > 0

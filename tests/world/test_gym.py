@@ -59,7 +59,7 @@ def test_observations_are_in_their_spaces():
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     assert (obs["scan"] == 0.0).all() and (obs["colour"] == -1).all()  # NaN -> 0.0
-    assert info["vision"] is False
+    assert info["vision"] is False and info["load"] == 0.0  # standing: the drive is idle
     with pytest.raises(ValidationError, match="unknown key 'random_strat'"):
         env.reset(options={"random_strat": True})
     env.close()

@@ -43,6 +43,26 @@ def test_against_a_wall_the_wheels_slip_and_keep_counting(maze):
     assert stuck.mean() == pytest.approx(0.2, rel=0.02)  # the encoders count the command
 
 
+def test_the_drive_load_tells_a_wall_the_slipping_wheels_do_not(maze):
+    """Against a wall the forward drive pushes with its servo's gain times the commanded
+    speed (2 kg / 0.03 s x 0.2 m/s = 13.3 N), above the load cell's 5 N; cruising at the
+    same speed it pushes with about nothing, and accelerating briefly with less than
+    that."""
+    w = MazeWorld(maze, seed=1, odometry=WheelOdometry())
+    w.reset(pose=Pose(0.0, 0.35, math.pi))  # facing the stem's wall at x = -0.6 (0.5 m)
+    loads, touching = [], []
+    for k in range(600):
+        obs = w.step(min(0.2, 0.01 * k), 0.0)  # a ramp, as the motor trace gives
+        loads.append(obs.load)
+        touching.append(w.in_contact)
+    loads, touching = np.array(loads), np.array(touching)
+    assert touching[-200:].all() and not touching[:100].any()
+    assert loads[-200:] == pytest.approx(2.0 / 0.03 * 0.2, rel=0.02)
+    assert np.abs(loads[:100]).max() < 5.0 <= loads[-200:].min()
+    cruise = loads[40:100]
+    assert np.abs(cruise).max() < 0.1
+
+
 def test_gyro_noise_and_bias(maze):
     model = WheelOdometry()
     w = MazeWorld(maze, seed=2, odometry=model)
@@ -87,7 +107,7 @@ def test_compiled_step_and_checkpoint_equal_python(gyro):
     py, co = MazeWorld(maze, seed=4, odometry=model), MazeWorld(maze, seed=4, odometry=model)
     cw = CompiledWorld(co)
     fns = functions()[:3]
-    odo = np.zeros(2)
+    odo = np.zeros(3)
     rng = np.random.default_rng(0)
     state = None
     for t in range(3000):
@@ -97,7 +117,8 @@ def test_compiled_step_and_checkpoint_equal_python(gyro):
             state = py.get_state()
         obs = py.step(v, om)
         world_step(*fns, *cw.args()[:10], v, om, cw.scan, cw.colour, odo, *cw.camera())
-        np.testing.assert_array_equal(odo, obs.odometry, err_msg=str(t))
+        np.testing.assert_array_equal(odo[:2], obs.odometry, err_msg=str(t))
+        assert odo[2] == obs.load, t
     np.testing.assert_array_equal(co.odometry_state, py.odometry_state)
     assert len(py.collisions) >= 2  # slip was exercised
     again = MazeWorld(maze, seed=99, odometry=model)

@@ -34,6 +34,8 @@ class Activity:
     turn: int = 0
     #: the lowest index of a PC that fired (-1: none); PCs are recruited in index order
     first_pc: int = -1
+    #: the load cell fired: the forward drive pushes at least ``motor.load_threshold``
+    loaded: bool = False
     #: decodes the heading from the HDC bump on demand (degrees; NaN with no bump)
     heading: Callable[[], float] = lambda: float("nan")
 

@@ -84,6 +84,7 @@ class Brain:
         b = self.sim.built
         self._fine = cfg.head_direction.fine_steps - 1  # extra rotation counter pairs
         ports = ("speed", "rot", "sbc", "gdc", "sdc", "sdc_race")
+        ports += ("load",) if "load" in b.pop_slices else ()
         ports += ("rot_fine",) if self._fine else ()
         self._anchoring = "wnb" in b.pop_slices  # the wall compass (anchoring.enabled)
         ports += ("wnb",) if self._anchoring else ()
@@ -110,6 +111,9 @@ class Brain:
         self._near_left = self.conn.sbc_offsets_deg > 0  # CCW (left) of the heading
         self._near_right = self.conn.sbc_offsets_deg < 0
         self._i_fwd = b.pop_slices["speed"].start + FWD  # the forward speed cell
+        on = cfg.motor.load_cell  # else no load cell (ideal odometry; before report v12)
+        self._i_load = b.pop_slices["load"].start if on else -1
+        self._load_gain = 1.0 / cfg.motor.load_threshold if on else 0.0  # N -> current
         self._recruited = False  # a PC was recruited on the last tick
         self._ready = False
 
@@ -204,6 +208,7 @@ class Brain:
         odometry,
         decision_drive=None,
         recruit_drive: float = 0.0,
+        load: float = 0.0,
     ) -> dict[str, object]:
         """The input-port currents of one tick (encoders applied; clipping counted)."""
         enc = self.encoder
@@ -218,6 +223,8 @@ class Brain:
             for port in ("wnb", "ewd"):
                 if port in self._sl:
                     out[port] = ext[self._sl[port]]
+        if self._i_load >= 0:
+            out["load"] = self._load_current(load)
         return out | {
             "speed": d,
             "rot": rot,
@@ -241,9 +248,10 @@ class Brain:
         return self.command()
 
     def step(self, scan: np.ndarray, colour: np.ndarray, odometry, decision_drive=None,
-             recruit_drive: float = 0.0) -> tuple[float, float]:  # fmt: skip
+             recruit_drive: float = 0.0, load: float = 0.0) -> tuple[float, float]:  # fmt: skip
         """One 10 ms tick; returns the motor command ``(v, omega)``. Writes the same
-        currents as :meth:`port_values` straight into the input ports."""
+        currents as :meth:`port_values` straight into the input ports. ``load``: the
+        forward drive's force in newtons (``Observation.load``; 0 when unknown)."""
         if not self._ready:
             raise SimulationError("Brain.step: call reset(heading_deg, position) first")
         enc, ext, sl = self.encoder, self._ext, self._sl
@@ -260,9 +268,17 @@ class Brain:
         np.multiply(dd, st.drive_gain, out=ext[sl["sdc_race"]])
         np.multiply(dd, st.hold_drive, out=ext[sl["sdc"]])
         ext[self._i_relay1] = rec
+        if self._i_load >= 0:
+            ext[self._i_load] = self._load_current(load)
         self.sim.step(None)
         self._after_tick()
         return self.command()
+
+    def _load_current(self, load: float) -> float:
+        """The load cell's input: the drive's force over ``motor.load_threshold`` (the
+        cell fires at 1); a reading that is not finite counts as no load."""
+        load = float(load)
+        return load * self._load_gain if math.isfinite(load) else 0.0
 
     def _inputs(self, odometry, decision_drive, recruit_drive):
         """``(speed, rot, drive, recruit)``: odometry encoded, drives checked."""
@@ -337,6 +353,7 @@ class Brain:
             moved=bool(sp[self._i_fwd]),
             turn=int(v["rot"][CCW]) - int(v["rot"][CW]),
             first_pc=int(np.argmax(v["pc"])) if v["pc"].any() else -1,
+            loaded=self._i_load >= 0 and bool(sp[self._i_load]),
         )
 
     @property

@@ -31,13 +31,13 @@ from gridbot.engine.numba_backend import tick_kernel
  BI_LMC, BI_CW, BI_CCW, BI_BC, BI_N_BC, BI_N_NEAR, BI_HDC, BI_N_HDC, BI_GC, BI_N_GC_LAYERS,
  BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
  BI_N_EVENTS, BI_EXHAUSTED, BI_N_BANDS, BI_N_OFFSETS, BI_PC0_TAG,
- BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP) = range(43)  # fmt: skip
-BI_SIZE = 43
+ BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP, BI_LOAD) = range(44)  # fmt: skip
+BI_SIZE = 44
 # float64 parameters and state (``CompiledBrain.bf``)
 (BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
  BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
- BF_CX, BF_CY, BF_BAD) = range(18)  # fmt: skip
-BF_SIZE = 18
+ BF_CX, BF_CY, BF_BAD, BF_LOAD_GAIN) = range(19)  # fmt: skip
+BF_SIZE = 19
 # encoder statistics (``CompiledBrain.stats``), as EncoderStats' fields
 ST_TICKS, ST_SPEED_CLIPPED, ST_SPEED_NEGATIVE, ST_OMEGA_CLIPPED = range(4)
 ST_LOST_DISTANCE, ST_LOST_TURN, ST_BAD, ST_LAST_D, ST_LAST_TURN = 4, 5, 6, 7, 8
@@ -70,7 +70,7 @@ class CompiledBrain:
         # their populations' rows in the engine's spike lists (the first spike of a layer
         # is read there, not by scanning the pool)
         bi[BI_TOKEN_POP], bi[BI_PC_POP] = b.order.index("token"), b.order.index("pc")
-        bi[BI_LMC] = sl["lmc"].start
+        bi[BI_LMC], bi[BI_LOAD] = sl["lmc"].start, brain._i_load  # -1: no load cell
         bi[BI_PC0_TAG], bi[BI_PC1_TAG] = sl["pc0_tag"].start, sl["pc1_tag"].start
         bi[BI_CW], bi[BI_CCW] = sl["amc"].start + AMC_CW, sl["amc"].start + AMC_CCW
         bi[BI_BC], bi[BI_N_BC] = sl["bc"].start, sl["bc"].stop - sl["bc"].start
@@ -99,7 +99,7 @@ class CompiledBrain:
         self.gc_spacing = np.asarray(conn.gc_spacing, float)
         self.gc_sides = np.asarray(conn.n_sides, np.int64)
         self.stats = np.zeros(ST_SIZE)
-        bf[BF_BAD] = BAD_FACTOR
+        bf[BF_BAD], bf[BF_LOAD_GAIN] = BAD_FACTOR, brain._load_gain
         self.types = np.zeros(cfg.place.pool, np.int64)
         self.events = np.zeros((cfg.place.pool + 1, 3), np.int64)
         self.drive = np.zeros(cfg.step.n_directions)
@@ -166,9 +166,9 @@ def brain_step(fb, ib, bb, im, fm, bi, bf, search, in_fov, offset, stats, types,
 
 @njit(cache=True, nogil=True)
 def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v, odo_w,
-           recruit, anchor):  # fmt: skip  # pragma: no cover
+           recruit, anchor, load):  # fmt: skip  # pragma: no cover
     """The encoders of ``Brain.step``: odometry, scan, colour, the anchoring's wall cells
-    (``anchor``: ``Brain.anchor``) and drives into the ports."""
+    (``anchor``: ``Brain.anchor``), drives and the drive's load into the ports."""
     e = bi[BI_EXT]
     # odometry encoder (Encoder.odometry)
     stats[ST_TICKS] += 1
@@ -227,6 +227,8 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
         fb[e + bi[BI_SDC_RACE] + i] = drive[i] * bf[BF_DRIVE_GAIN]
         fb[e + bi[BI_SDC] + i] = drive[i] * bf[BF_HOLD_DRIVE]
     fb[e + bi[BI_RELAY1]] = recruit
+    if bi[BI_LOAD] >= 0:
+        fb[e + bi[BI_LOAD]] = load * bf[BF_LOAD_GAIN] if math.isfinite(load) else 0.0
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -275,8 +277,8 @@ def network_tick(fb, ib, bb, im, fm, bi, bf, types, events):  # pragma: no cover
 def activity(bb, ib, im, bi, near_left, near_right, out):  # pragma: no cover
     """``Brain.activity`` into ``out`` (int64): pc0 active, pc1 active (the PC0 / PC1 tag
     cells' spikes), recruited, border near, LMC, near left, near right, moved, turn (CCW
-    minus CW rotation spikes), the first PC that fired (-1: none) (the SDC and BC spikes
-    are read in place: ``bb[spk + sdc ...]``)."""
+    minus CW rotation spikes), the first PC that fired (-1: none), the load cell (the SDC
+    and BC spikes are read in place: ``bb[spk + sdc ...]``)."""
     s = bi[BI_SPK]
     pc0 = 1 if bb[s + bi[BI_PC0_TAG]] else 0
     pc1 = 1 if bb[s + bi[BI_PC1_TAG]] else 0
@@ -296,6 +298,7 @@ def activity(bb, ib, im, bi, near_left, near_right, out):  # pragma: no cover
     r = s + bi[BI_ROT]
     out[8] = (1 if bb[r + CCW] else 0) - (1 if bb[r + CW] else 0)
     out[9] = _first_spike(ib, im, bi[BI_TICK] - 1, bi[BI_PC], bi[BI_PC_POP])
+    out[10] = 1 if bi[BI_LOAD] >= 0 and bb[s + bi[BI_LOAD]] else 0
 
 
 @njit(cache=True, nogil=True)

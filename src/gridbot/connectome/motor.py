@@ -19,6 +19,11 @@
 - ``amc`` (2: CW, CCW): one tree ``hd36[b] x sdc[s]`` per (s, b), on the CCW cell when the
   shortest rotation from bin b to direction s is CCW (``(45 s - 10 b) mod 360`` in
   (0, 180]), on CW when in (180, 360), none when s lies in bin b; mutual inhibition (d1).
+- ``load`` (1, input port, **sensory transduction**): the forward drive's force over
+  ``motor.load_threshold``; it fires while the drive pushes at least that hard, as
+  against a wall (at a steady speed the force is about 0). Nothing in the network reads
+  it: the blind strategy's stall reflex does (``experiment/decision/blind.py``). Only
+  with ``motor.load_threshold`` in newtons (``auto``: with a real robot's odometry).
 
 Abbreviations (HDC, GC, SBC, ABC, BC, PC0/PC1, GDC, GoalC, SDC, LMC, AMC, d0/d1):
 ``docs/glossary.md``.
@@ -97,4 +102,8 @@ def add_motor(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(Multiply("amc_trees", "amc", "hd36", a_idx[keep], "sdc", s_idx[keep]))
     net.add(Projection("amc_compete", "amc", "amc", np.array([[0.0, 2.0], [2.0, 0.0]]),
                        delay=1, sign="inh"))  # fmt: skip
-    return ["sdc_clock", "sdc_race", "sdc", "hd8", "hd36", "lmc", "amc"]
+    names = ["sdc_clock", "sdc_race", "sdc", "hd8", "hd36", "lmc", "amc"]
+    if m.load_cell:  # None / unresolved auto: no load cell (the layout before report v12)
+        net.add(threshold_unit("load", 1, dt, threshold=1.0, input_port=True))
+        names.append("load")
+    return names

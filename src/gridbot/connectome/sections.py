@@ -5,6 +5,7 @@ of each)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -378,6 +379,12 @@ class StepConfig(_Section):
     )
 
 
+#: newtons: the load cell's threshold with a real robot's odometry (``load_threshold:
+#: auto``): above the free drive's transients, below its push against a wall at the blind
+#: cruise (2 kg / 0.03 s x 0.2 m/s = 13.3 N; docs/world.md, *Drive load*)
+LOAD_THRESHOLD_N = 5.0
+
+
 @dataclass(frozen=True)
 class MotorConfig(_Section):
     """HD down-sampling, LMC/AMC and the linear (v, omega) readout.
@@ -388,6 +395,14 @@ class MotorConfig(_Section):
     window turns (nearly) in place before driving. At least two AMC bins
     (``2 x 360 / n_fine``, 20°): the AMC stops turning up to one bin off a direction that
     lies on a bin edge, which must still be inside.
+
+    load_threshold: newtons of forward drive force at which the ``load`` cell fires (the
+    drive's load, as a velocity-servoed wheel motor reports its current; the blind stall
+    reflex reads it); ``None``: no load cell (the network before report v12, which run
+    folders written before it restore); ``"auto"`` (the default): 5 N with a real
+    robot's odometry (``wheel``, ``wheel-poor``), whose slipping wheels hide a wall from
+    the speed cell, none otherwise (``ideal``, where the speed cell already is an exact
+    contact sensor); resolved by the run (:meth:`resolved`), unresolved it is none.
     """
 
     n_fine: int = 36
@@ -397,6 +412,7 @@ class MotorConfig(_Section):
     max_v: float = 0.3
     max_omega: float = 1.5
     lmc_window_deg: float | None = None
+    load_threshold: float | str | None = "auto"
     _checks = (
         ("n_fine", {"low": 2, "integer": True}),
         ("kv", NONNEG),
@@ -406,7 +422,26 @@ class MotorConfig(_Section):
         ("max_omega", POS),
     )
 
+    @property
+    def load_cell(self) -> bool:
+        """Whether the network has the load cell (``auto`` unresolved: no)."""
+        return self.load_threshold is not None and self.load_threshold != "auto"
+
+    def resolved(self, real_odometry: bool) -> MotorConfig:
+        """``load_threshold: auto`` made 5 N (``real_odometry``) or none."""
+        if self.load_threshold != "auto":
+            return self
+        thr = LOAD_THRESHOLD_N if real_odometry else None
+        return dataclasses.replace(self, load_threshold=thr)
+
     def _extra(self) -> None:
+        if self.load_threshold is not None and self.load_threshold != "auto":
+            if isinstance(self.load_threshold, str):
+                raise ValidationError(
+                    f"MotorConfig.load_threshold: must be newtons, null or 'auto' (got "
+                    f"{self.load_threshold!r})"
+                )
+            _num("MotorConfig.load_threshold", self.load_threshold, low=0, open_low=True)
         if self.lmc_window_deg is None:
             return
         _num("MotorConfig.lmc_window_deg", self.lmc_window_deg, low=0, open_low=True, high=360)

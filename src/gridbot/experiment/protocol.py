@@ -403,6 +403,22 @@ def anchoring_for(connectome_config: Any, protocol: Protocol | None, real: bool 
     return dataclasses.replace(cfg, anchoring=anchoring)
 
 
+def odometry_defaults(connectome_config: Any, protocol: Protocol):
+    """``connectome_config`` (None: the default) with the settings that follow the
+    odometry resolved for ``protocol``: ``anchoring.enabled: auto`` (:func:`anchoring_for`)
+    and ``motor.load_threshold: auto`` (5 N under ``wheel`` and ``wheel-poor``, whose
+    slipping wheels hide a wall from the speed cell; no load cell otherwise). A config
+    that resolves to the paper's network stays as given (None stays None)."""
+    from gridbot.connectome.config import ConnectomeConfig
+
+    cfg = anchoring_for(connectome_config, protocol)
+    base = cfg if cfg is not None else ConnectomeConfig()
+    motor = base.motor.resolved(protocol.odometry.kind in REAL_ROBOT_ODOMETRY)
+    if motor is base.motor or (cfg is None and not motor.load_cell):
+        return cfg
+    return dataclasses.replace(base, motor=motor)
+
+
 def depth_noise_for(protocol: Protocol):
     """The world's camera noise model for ``protocol`` (None: the exact scan)."""
     from gridbot.world.depth_noise import model

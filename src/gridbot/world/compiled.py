@@ -35,7 +35,8 @@ from gridbot.world.wheels import WheelOdometry, measure
 # int64 parameters and state of one world (``CompiledWorld.wi``)
 WI_M, WI_D, WI_QPOS, WI_QVEL, WI_CTRL, WI_NCON, WI_ARENA, WI_STRIDE = range(8)
 WI_BODY, WI_SUBSTEPS, WI_TICK, WI_IN_CONTACT, WI_CLIPS, WI_NRAY, WI_NODO, WI_RAY = range(8, 16)
-WI_SIZE = 16
+WI_FORCE = 16  # mjData.actuator_force: the forward drive's force is its first entry
+WI_SIZE = 17
 # float64 parameters and state (``CompiledWorld.wf``)
 WF_MAX_V, WF_MAX_OMEGA, WF_SCAN_Z, WF_RANGE_MIN, WF_RANGE_MAX, WF_MAX_PEN, WF_FPT = range(7)
 WF_SIZE = 7
@@ -105,6 +106,7 @@ class CompiledWorld:
         wi[WI_QPOS], wi[WI_QVEL], wi[WI_CTRL] = (d.qpos.ctypes.data, d.qvel.ctypes.data,
                                                 d.ctrl.ctypes.data)  # fmt: skip
         wi[WI_NCON], wi[WI_ARENA] = d._address + ncon_off, d._address + arena_off
+        wi[WI_FORCE] = d.actuator_force.ctypes.data
         wi[WI_BODY], wi[WI_SUBSTEPS] = world._robot_body, world.physics.substeps
         wi[WI_NRAY] = len(world.ray_angles)
         r, cfg = world.maze.robot, world.scan_config
@@ -193,8 +195,9 @@ def _contact_stride(world) -> int:
 def world_step(s1, s2, mc, wi, wf, local, grid, odo, wheel, wstate, rng, q, ib, v, omega, scan,
                colour, odometry, cam, crng):  # fmt: skip  # pragma: no cover
     """One tick of :meth:`MazeWorld.step`: writes ``scan``, ``colour`` and ``odometry``
-    (measured v, omega); returns ``1`` for a contact onset + ``2`` if the command was
-    clipped + ``4`` if the camera delivered a new frame + ``8`` while touching a wall."""
+    (measured v, omega, and the forward drive's load in newtons); returns ``1`` for a
+    contact onset + ``2`` if the command was clipped + ``4`` if the camera delivered a
+    new frame + ``8`` while touching a wall."""
     vm, wm = wf[WF_MAX_V], wf[WF_MAX_OMEGA]
     vc = min(max(v, -vm), vm)
     wc = min(max(omega, -wm), wm)
@@ -229,6 +232,7 @@ def world_step(s1, s2, mc, wi, wf, local, grid, odo, wheel, wstate, rng, q, ib, 
         flags += 8
     mc(q.ctypes.data, wi[WI_QPOS], 24)
     mc(q.ctypes.data + 24, wi[WI_QVEL], 24)
+    mc(q.ctypes.data + 56, wi[WI_FORCE], 8)  # the forward drive's force (Observation.load)
     fpt, t = wf[WF_FPT], wi[WI_TICK]
     if math.floor(t * fpt + 1e-9) != math.floor((t - 1) * fpt + 1e-9):  # frame_due
         gp, ptr, idx, centre, au, av, half, col, stamp = grid
@@ -252,5 +256,5 @@ def world_step(s1, s2, mc, wi, wf, local, grid, odo, wheel, wstate, rng, q, ib, 
         else:
             vv = odo[k, 1] * vv + odo[k, 3]
             om = odo[k, 2] * om + odo[k, 4]
-    odometry[0], odometry[1] = vv, om
+    odometry[0], odometry[1], odometry[2] = vv, om, q[7]
     return flags

@@ -87,6 +87,7 @@ class GridbotMazeEnv(gym.Env):
             "new_collisions": obs.new_collisions,
             "clipped": obs.clipped,
             "vision": obs.vision,
+            "load": obs.load,  # N, the forward drive's force (docs/world.md, Drive load)
         }
         return o, info
 

@@ -160,8 +160,9 @@ class MazeWorld:
                           float(qvel[2]), vc, wc, contact, self.rng)  # fmt: skip
         else:
             odo = self.odometry_noise(float(v_meas), float(qvel[2]), self.rng)
+        load = float(d.actuator_force[0])  # the forward drive's force (docs/world.md)
         self.last_observation = obs = Observation(
-            scan, colour, np.array(odo), self.tick, new, clipped, new_frame=fresh
+            scan, colour, np.array(odo), self.tick, new, clipped, new_frame=fresh, load=load
         )
         return obs
 

@@ -81,6 +81,10 @@ class Observation:
     vision: bool = True  # False when a wrapper switched vision off
     frame_dropped: bool = False  # True when a wrapper dropped this frame
     new_frame: bool = True  # the camera delivered a new frame this tick (else the last is held)
+    #: N, the force the forward drive applies (its servo's effort; a velocity-servoed
+    #: motor reports it as its load or current): about 0 at a steady speed, up to the
+    #: drive's limit while it pushes against a wall (docs/world.md, *Drive load*)
+    load: float = 0.0
 
 
 def frame_due(tick: int, rate_hz: float) -> bool:

@@ -46,7 +46,8 @@ S_SIZE = 32
 P_SIZE = 26
 # activity (int64): flags, then the turn (CCW - CW rotation spikes) and the first firing PC
 A_PC0, A_PC1, A_RECRUITED, A_NEAR, A_LMC, A_LEFT, A_RIGHT, A_MOVED, A_TURN, A_FIRST_PC = range(10)
-A_SIZE = 10
+A_LOADED = 10
+A_SIZE = 11
 
 #: the state keys a checkpoint keeps, by name (``Strategy.state``)
 _KEYS = {"d": S_D, "silent": S_SILENT, "t": S_T, "lost": S_LOST, "seen_t": S_SEEN_T,
@@ -119,7 +120,8 @@ class Strategy:
         """One decision on this tick's activity (the compiled rule, called from Python)."""
         a = self._act
         a[:] = (act.pc0_active, act.pc1_active, act.pc_recruited, act.border_near, act.lmc,
-                act.near_left, act.near_right, act.moved, act.turn, act.first_pc)  # fmt: skip
+                act.near_left, act.near_right, act.moved, act.turn, act.first_pc,
+                act.loaded)  # fmt: skip
         heading = act.heading_deg if not self.st[S_INIT] and self.KIND != KIND_EXPLORE else 0.0
         recruit = type(self).rule(self.params(), self.st, self.rng, a, act.sdc, act.bc,
                                   heading, act.tick, self._drive, self._clear,

@@ -10,6 +10,7 @@ from numba import njit
 
 from gridbot.experiment.decision.base import (
     A_LMC,
+    A_LOADED,
     A_MOVED,
     A_PC0,
     A_PC1,
@@ -186,9 +187,13 @@ def _jammed(p, st, sdc, bc, n):  # pragma: no cover
 @njit(cache=True, nogil=True)
 def _stalled(p, st, act):  # pragma: no cover
     """The stall reflex: ``stall_ticks`` ticks of forward motor drive (LMC) without a
-    forward speed-cell spike (the count then starts again; ``stall_ticks`` 0: never)."""
-    if act[A_MOVED] or not act[A_LMC]:
-        if act[A_MOVED]:
+    forward speed-cell spike, or with the load cell firing (the count then starts again;
+    ``stall_ticks`` 0: never). A speed spike without load starts the count again. The
+    load cell tells a wall pushed against where slipping wheels keep the speed cell
+    firing (``--odometry wheel``)."""
+    free = act[A_MOVED] and not act[A_LOADED]
+    if free or not act[A_LMC]:
+        if free:
             st[S_STALL] = 0
         return False
     st[S_STALL] += 1
@@ -296,7 +301,8 @@ class Blind(Explore):
     the robot turns away from the border and runs along
     corridors instead of spinning between the borders recalled by neighbouring place
     fields (measured: docs/results.md). When the robot stalls (forward motor drive
-    without forward speed-cell spikes: an obstacle the map does not hold) it reverses.
+    without forward speed-cell spikes, or with the load cell firing: an obstacle the map
+    does not hold) it reverses.
     """
 
     outside_ticks: int = 40
@@ -312,9 +318,11 @@ class Blind(Explore):
     #: border, not along it; 0: the nearest clear direction)
     away_steps: int = 2
     #: stalled: this many ticks of forward motor drive (LMC) without a forward speed-cell
-    #: spike means an unrecalled obstacle ahead; the direction counts as blocked (0: off).
-    #: The speed cell counts odometry, so with ``ideal`` odometry (the simulator's true
-    #: velocity) this reflex is an exact contact sensor; the state counts its ``reflexes``
+    #: spike (or with the load cell firing: ``motor.load_threshold``) means an unrecalled
+    #: obstacle ahead; the direction counts as blocked (0: off). The speed cell counts
+    #: odometry, so with ``ideal`` odometry (the simulator's true velocity) it is an exact
+    #: contact sensor; with ``wheel`` odometry slipping wheels keep counting against a
+    #: wall and the load cell tells it; the state counts its ``reflexes``
     stall_ticks: int = 12
     #: lost (a retrace found no PC): search excursions, each twice as long as the last up
     #: to ``2 ** search_doublings x outside_ticks`` (-1: stand still instead)

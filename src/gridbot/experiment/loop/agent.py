@@ -26,8 +26,8 @@ from gridbot.experiment.decision import Decision, Strategy
 from gridbot.experiment.protocol import (
     Protocol,
     Stage,
-    anchoring_for,
     depth_noise_for,
+    odometry_defaults,
     scan_for,
 )
 from gridbot.experiment.sizing import place_cells_for
@@ -42,7 +42,7 @@ class Agent:
 
         self.maze = maze
         self.protocol = protocol
-        connectome_config = anchoring_for(connectome_config, protocol)  # auto: by odometry
+        connectome_config = odometry_defaults(connectome_config, protocol)  # auto: odometry
         connectome_config = place_cells_for(connectome_config, maze)  # auto: by the world
         fov = (connectome_config or ConnectomeConfig()).sensory.fov_deg
         scan = scan_for(fov, protocol.camera_hz)  # first: a field of view it cannot produce
@@ -94,9 +94,8 @@ class Agent:
         """Robot tick ``tick``; returns the (faulted) observation the brain received."""
         obs = self.world.step(self.v, self.omega)
         brain = self.brain
-        v, omega = brain.step(
-            obs.scan, obs.colour, obs.odometry, self.decision.drive, self.decision.recruit
-        )
+        v, omega = brain.step(obs.scan, obs.colour, obs.odometry, self.decision.drive,
+                              self.decision.recruit, obs.load)  # fmt: skip
         self.activity = act = brain.activity(tick)
         self.decision = strategy.decide(act)
         self.v, self.omega = v, omega
@@ -166,13 +165,15 @@ def check_world_size(maze: Any, config: ConnectomeConfig) -> None:
     try:
         maze.check_extent(limit)
     except WorldError as exc:
-        used = [
-            s for s, w in zip(config.grid.spacings, config.pc_layer_weights, strict=True) if w > 0
-        ]
+        gate = config.place.gate_layer
+        pairs = zip(config.grid.spacings, config.pc_layer_weights, strict=True)
+        used = [s for k, (s, w) in enumerate(pairs) if w > 0 or k == gate]
+        gated = "no gate module" if gate is None else f"its gate module, layer {gate}"
         raise WorldError(
             f"{exc}: place fields repeat every {limit:g} m, the least common "
             f"multiple of the GC modules the place code reads ({used} m: "
             f"connectome.grid.spacings {list(config.grid.spacings)} with place.layer_weights "
-            f"{[round(w, 6) for w in config.pc_layer_weights]}); give a world within "
-            f"{limit:g} m (crop the map), or change those settings"
+            f"{[round(w, 6) for w in config.pc_layer_weights]} and place.gate_layer {gate}, "
+            f"{gated}); give a world within {limit:g} m (crop the map), or change those "
+            "settings"
         ) from None

@@ -142,7 +142,7 @@ def robot_ticks(stop, stage_k, kind, vision, use_mask, decode_every, sample_m, n
             else:
                 scan[i], colour[i] = raw_scan[i], raw_colour[i]
         encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odometry[0],
-               odometry[1], vw[2], anchor)  # fmt: skip
+               odometry[1], vw[2], anchor, odometry[2])  # fmt: skip
         if timing:
             t0 = _lap(clk, tbuf, tm, 1, t0)
         v, w, bad = network_tick(fb, ib, bb, im, fm, bi, bf, types, events)
@@ -261,7 +261,7 @@ class CompiledRobot:
         self.bst = np.full(3, np.nan)
         self.mask = np.zeros(n_rays, np.bool_)
         self.scan, self.colour = np.zeros(n_rays), np.zeros(n_rays, np.int64)
-        self.odometry = np.zeros(2)
+        self.odometry = np.zeros(3)  # v, omega, the drive's load
         self.ray_deg = np.ascontiguousarray(run.scorer.ray_deg)
         self.clear = np.zeros(n)
         self.scratch = np.zeros((3, n), np.int64)

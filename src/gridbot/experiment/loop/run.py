@@ -45,12 +45,13 @@ class Run:
         stop_after_ticks: int | None = None,
     ) -> None:
         from gridbot.connectome.config import ConnectomeConfig
-        from gridbot.experiment.protocol import anchoring_for
+        from gridbot.experiment.protocol import odometry_defaults
         from gridbot.experiment.sizing import place_cells_for, sized_for
 
-        # anchoring.enabled: auto, resolved from the odometry, place.n_cells: auto and the
-        # stages' s_per_m2 / s_per_m from the world (and recorded so)
-        connectome_config = anchoring_for(connectome_config, protocol)
+        # anchoring.enabled and motor.load_threshold: auto, resolved from the odometry,
+        # place.n_cells: auto and the stages' s_per_m2 / s_per_m from the world (and
+        # recorded so)
+        connectome_config = odometry_defaults(connectome_config, protocol)
         connectome_config = place_cells_for(connectome_config, maze)
         protocol = sized_for(protocol, maze)
         self.out = Path(out_dir)
@@ -107,8 +108,9 @@ class Run:
         return self.scorer.counters
 
     def _built_config(self):
-        """The connectome config this run builds, ``auto`` anchoring resolved (None: the
-        default, whose anchoring resolved off for this odometry)."""
+        """The connectome config this run builds, ``auto`` anchoring and load threshold
+        resolved (None: the default, whose ``auto`` settings resolved off for this
+        odometry)."""
         import dataclasses
 
         from gridbot.connectome.config import ConnectomeConfig
@@ -116,7 +118,8 @@ class Run:
         if self.connectome_config is not None:
             return self.connectome_config
         cfg = ConnectomeConfig()
-        return dataclasses.replace(cfg, anchoring=cfg.anchoring.resolved(False))
+        return dataclasses.replace(cfg, anchoring=cfg.anchoring.resolved(False),
+                                   motor=cfg.motor.resolved(False))  # fmt: skip
 
     # ---- files ------------------------------------------------------------------------------
     def _write_inputs(self) -> None:

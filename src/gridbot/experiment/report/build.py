@@ -31,7 +31,7 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: corrections per stage (``position_corrections``: None without it); 10 adds the blind
 #: strategy's search excursions when lost (``lost_searches`` per stage); 11 its escapes
 #: from places whose recalled borders block every direction (``jam_escapes`` per stage)
-REPORT_VERSION = 11
+REPORT_VERSION = 12
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -310,7 +310,8 @@ def markdown(rep: dict) -> str:
             "; the blind stall reflex reads the simulator's true velocity, so it is an exact "
             "contact sensor here"
             if rep["odometry"] == "ideal"
-            else ""
+            else "; against a wall the wheels slip and keep counting, so the blind stall "
+            "reflex feels the wall through the drive's load (the load cell)"
         ),
         f"- {rep['robot_seconds'] / 60:.1f} robot-minutes in "
         f"{rep['wall_seconds']:.1f} s of wall time "

@@ -111,13 +111,17 @@ class RunData(LearnedNetwork):
 
         # a run records the network it builds (always since the gate module, 2026-12-24;
         # before, whenever it was not the default): a folder without a connectome section
-        # ran the default of before, four GC modules, no gate, no anchoring
+        # ran the default of before, four GC modules, no gate, no anchoring (and no load
+        # cell: a section without motor.load_threshold was written before report v12)
         section = self.config.get("connectome")
         if section is None:
             section = {"grid": {"spacings": list(FOUR_MODULES)}, "anchoring": {"enabled": False}}
         place = section.get("place") if isinstance(section.get("place"), dict) else {}
         if "gate_layer" not in place:  # written before 2026-12-24: the token chain of then
             section = {**section, "place": {**place, "token_port": True}}
+        motor = section.get("motor") if isinstance(section.get("motor"), dict) else {}
+        if "load_threshold" not in motor:  # written before report v12: no load cell
+            section = {**section, "motor": {**motor, "load_threshold": None}}
         return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property
