@@ -84,7 +84,8 @@ class Brain:
         b = self.sim.built
         self._fine = cfg.head_direction.fine_steps - 1  # extra rotation counter pairs
         ports = ("speed", "rot", "sbc", "gdc", "sdc", "sdc_race")
-        ports += ("load",) if "load" in b.pop_slices else ()
+        load_cell = cfg.motor.load_cell  # else none (ideal odometry; before report v12)
+        ports += ("load",) if load_cell else ()
         ports += ("rot_fine",) if self._fine else ()
         self._anchoring = "wnb" in b.pop_slices  # the wall compass (anchoring.enabled)
         ports += ("wnb",) if self._anchoring else ()
@@ -111,9 +112,8 @@ class Brain:
         self._near_left = self.conn.sbc_offsets_deg > 0  # CCW (left) of the heading
         self._near_right = self.conn.sbc_offsets_deg < 0
         self._i_fwd = b.pop_slices["speed"].start + FWD  # the forward speed cell
-        on = cfg.motor.load_cell  # else no load cell (ideal odometry; before report v12)
-        self._i_load = b.pop_slices["load"].start if on else -1
-        self._load_gain = 1.0 / cfg.motor.load_threshold if on else 0.0  # N -> current
+        self._i_load = self._sl["load"].start if load_cell else -1
+        self._load_gain = 1.0 / cfg.motor.load_threshold if load_cell else 0.0  # N -> current
         self._recruited = False  # a PC was recruited on the last tick
         self._ready = False
 

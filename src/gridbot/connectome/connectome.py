@@ -130,10 +130,15 @@ def place_range(config: ConnectomeConfig) -> float:
     0) and of its gate module (``place.gate_layer``: 35 m by default). Another module of
     weight 0 widens the decoder's range, not the place fields': they repeat at this
     range. No world may be larger. Read from the config alone (no network is built)."""
+    return _lcm(place_modules(config))
+
+
+def place_modules(config: ConnectomeConfig) -> list[float]:
+    """The spacings (m) of the GC modules that keep ``config``'s place fields unique: those
+    the place code reads (``place.layer_weights`` above 0) and the gate module."""
     gate = config.place.gate_layer  # the gate module keeps the fields unique too
-    used = [s for k, (s, w) in enumerate(zip(config.grid.spacings, config.pc_layer_weights,
-                                              strict=True)) if w > 0 or k == gate]  # fmt: skip
-    return _lcm(used)
+    pairs = zip(config.grid.spacings, config.pc_layer_weights, strict=True)
+    return [s for k, (s, w) in enumerate(pairs) if w > 0 or k == gate]
 
 
 def _lcm(spacings) -> float:

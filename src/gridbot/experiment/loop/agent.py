@@ -158,7 +158,7 @@ def check_world_size(maze: Any, config: ConnectomeConfig) -> None:
     """Refuse a world larger than the place code's unique range (``place_range``) of
     ``config``, naming the settings that give it: place fields would repeat inside the
     world."""
-    from gridbot.connectome.connectome import place_range
+    from gridbot.connectome.connectome import place_modules, place_range
     from gridbot.errors import WorldError
 
     limit = place_range(config)
@@ -166,8 +166,7 @@ def check_world_size(maze: Any, config: ConnectomeConfig) -> None:
         maze.check_extent(limit)
     except WorldError as exc:
         gate = config.place.gate_layer
-        pairs = zip(config.grid.spacings, config.pc_layer_weights, strict=True)
-        used = [s for k, (s, w) in enumerate(pairs) if w > 0 or k == gate]
+        used = place_modules(config)
         gated = "no gate module" if gate is None else f"its gate module, layer {gate}"
         raise WorldError(
             f"{exc}: place fields repeat every {limit:g} m, the least common "
