@@ -26,13 +26,29 @@ def test_scan_bins_by_offset_and_band(conn):
 
 
 def test_colour_needs_a_valid_ray(conn):
+    """GDC (colour, SBC offset): the colour of each valid ray in the cell of its offset, the
+    one its SBCs have; with ``goal.pairing: any`` one cell per colour."""
+    from dataclasses import replace
+
+    from gridbot.connectome import Connectome
+
     enc = Encoder(conn)
     colour = np.full(64, -1)
     colour[5], colour[6] = 2, 3
     scan = np.full(64, 1.0)
     scan[6] = np.nan
-    assert enc.colour(colour, scan).tolist() == [0, 0, 1, 0]
-    assert enc.colour(colour).tolist() == [0, 0, 1, 1]
+    n_off = conn.config.sensory.n_offsets
+    cell = {c: c * n_off + int(sbc_index(0, round(enc.ray_angles_deg[i]), conn.config))
+            for i, c in ((5, 2), (6, 3))}  # fmt: skip
+    assert enc.colour(colour, scan).size == 4 * n_off
+    assert np.flatnonzero(enc.colour(colour, scan)).tolist() == [cell[2]]
+    assert np.flatnonzero(enc.colour(colour)).tolist() == [cell[2], cell[3]]
+    cfg = conn.config
+    old = Encoder(Connectome(replace(cfg, goal=replace(cfg.goal, pairing="any"))))
+    assert old.colour(colour, scan).tolist() == [0, 0, 1, 0]
+    assert old.colour(colour).tolist() == [0, 0, 1, 1]
+    with pytest.raises(ValidationError, match="GoalConfig.pairing"):
+        replace(cfg.goal, pairing="near")
 
 
 def test_odometry_clips_and_counts(conn):

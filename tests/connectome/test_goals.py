@@ -52,3 +52,26 @@ def test_goal_cells_learn_and_recall(config):
     print(f"GoalC recall: {hit:.2f} of the vision-on ticks, max distance {dist.max():.3f} m")
     assert dist.max() <= far
     assert hit >= hit_min
+
+
+def test_a_goal_far_away_is_not_close_because_a_side_wall_is():
+    """The goal is close when its colour and a near border are on the same ray
+    (``goal.pairing: ray``): facing a red patch 2.8 m away along a wall 0.15 m to the side
+    (near, at the view's edge) fires no goal_vis; with ``pairing: any`` (report v12) the
+    side wall made it fire; facing the patch from 0.2 m fires it in both."""
+    from dataclasses import replace
+
+    box = Box(0.0, 0.0, 4.0, 2.0, goals=((4.0, 0.0, 4.0, 1.0, 0),))
+    for pairing, far_fires in (("ray", False), ("any", True)):
+        cfg = Connectome().config
+        conn = Connectome(replace(cfg, goal=replace(cfg.goal, pairing=pairing)))
+        for pose, want in (((1.2, 0.15, 0.0), far_fires), ((3.8, 0.5, 0.0), True)):
+            brain = Brain(conn, backend="numba", seed=0)
+            brain.reset(heading_deg=0.0, position=pose[:2])
+            scan, colour = box.scan(pose, brain.encoder.ray_angles_deg)
+            assert (colour == 0).any() and np.nanmin(scan) < 0.35  # seen, a wall near
+            fired = False
+            for _ in range(3):
+                brain.step(scan, colour, (0.0, 0.0), np.zeros(brain.n_sdc), 0.0)
+                fired |= bool(brain.spikes("goal_vis")[0])
+            assert fired == want, (pairing, pose)

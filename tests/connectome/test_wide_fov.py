@@ -25,8 +25,17 @@ from gridbot.errors import ValidationError
 #: (docs/results.md, *Worlds up to 30 m*). The load cell (report v12) is built only with
 #: a real robot's odometry (``motor.load_threshold: auto``, resolved by the run): with it
 #: the network is ``WITH_LOAD_CELL_SHA256``, the default's and one input cell more.
-DEFAULT_NETWORK_SHA256 = "64b03861a52b291d4769d29135627697057baaaf44292229c399cda177e238b7"
-WITH_LOAD_CELL_SHA256 = "57cf11057321288d3cfccf71735ada6282ec1c986e287a21531f9af5b074c359"
+#: Changed on purpose when the goal colour was paired with a near border on the same ray
+#: (report v13, ``goal.pairing: ray``: ``gdc`` one cell per colour and SBC offset, 232
+#: cells more); ``goal.pairing: any`` builds the network of before byte for byte
+#: (``PAIRING_ANY_*``, the two digests of report v12). No cell reads the goal cells, so
+#: the rest of the network spikes as before.
+DEFAULT_NETWORK_SHA256 = "e1d28717789b542984204b5bc8a49e19f24430a4c7efcfa1202ac6a50a1a031b"
+WITH_LOAD_CELL_SHA256 = "b88de9672363a8965ce95d53048720aa5f843b418009b4f91d547d4632a55f39"
+PAIRING_ANY_SHA256 = "64b03861a52b291d4769d29135627697057baaaf44292229c399cda177e238b7"
+PAIRING_ANY_WITH_LOAD_CELL_SHA256 = (
+    "57cf11057321288d3cfccf71735ada6282ec1c986e287a21531f9af5b074c359"
+)
 
 
 def network_digest(conn: Connectome) -> str:
@@ -46,14 +55,20 @@ def network_digest(conn: Connectome) -> str:
 
 def test_the_default_connectome_is_unchanged():
     conn = Connectome()
-    assert sum(p.size for p in conn.network.populations.values()) == 3457  # 2552 + the gate
+    # 2552 + the gate + 59 GDC per colour (3 more each)
+    assert sum(p.size for p in conn.network.populations.values()) == 3457 + 4 * 58
     assert conn.config.sensory.n_offsets == 59 and not conn.config.sensory.full_circle
     assert network_digest(conn) == DEFAULT_NETWORK_SHA256
     cfg = conn.config
     assert network_digest(Connectome(replace(cfg, motor=replace(cfg.motor, load_threshold=None)))
                           ) == DEFAULT_NETWORK_SHA256  # fmt: skip
     wheel = Connectome(replace(cfg, motor=cfg.motor.resolved(True)))  # a real robot's
-    assert wheel.n_neurons == 3458 and network_digest(wheel) == WITH_LOAD_CELL_SHA256
+    assert wheel.n_neurons == 3458 + 4 * 58 and network_digest(wheel) == WITH_LOAD_CELL_SHA256
+    anyp = replace(cfg, goal=replace(cfg.goal, pairing="any"))  # the network of report v12
+    assert Connectome(anyp).n_neurons == 3457
+    assert network_digest(Connectome(anyp)) == PAIRING_ANY_SHA256
+    anyw = replace(anyp, motor=cfg.motor.resolved(True))
+    assert network_digest(Connectome(anyw)) == PAIRING_ANY_WITH_LOAD_CELL_SHA256
 
 
 def _conn(fov: float) -> Connectome:

@@ -260,6 +260,19 @@ class Blind(Explore):
     search_doublings: int = 4
     jam_ticks: int = 100
     escape_drive: float = 200.0
+    reflex_escape: bool = True
+    felt_ticks: int = 400
+
+    def _felt_clear(self, act: Activity) -> np.ndarray:
+        """The clearance, with the wall the last stall reflex felt as a border in its step
+        direction while felt_ticks forward ticks have not passed."""
+        clear = self._clearance(act)
+        if self.state.get("felt_left", 0) > 0:
+            n = self.n_directions
+            d = np.arange(n) * 360.0 / n
+            f = self.state["felt"] * 360.0 / n
+            clear = np.minimum(clear, np.abs((d - f + 180.0) % 360.0 - 180.0))
+        return clear
 
     def _open(self, bc: np.ndarray) -> np.ndarray:
         """Per direction, whether no firing BC lies within block_deg (the SDC block)."""
@@ -323,27 +336,37 @@ class Blind(Explore):
                 searches=0,
                 jam_escapes=0,
                 jam=0,
+                reflex_escapes=0,
+                felt=0,
+                felt_left=0,
             )
             s["came"] = s["d"]
         stalled = self._stalled(act)
+        if s["felt_left"] > 0:
+            s["felt_left"] -= int(act.lmc)
         if stalled:
             s["reflexes"] += 1
+            s.update(felt=s["came"], felt_left=self.felt_ticks)  # the wall felt: avoid it
         if act.pc_active:
             s["tries"] = 0
         if act.moved and act.sdc.any():  # the way the robot came
             s["came"] = int(np.flatnonzero(act.sdc)[0])
-        if s["mode"] != "escape" and self._jammed(act):  # blocked all round: back out
+        # blocked all round: back out
+        if s["mode"] not in ("escape", "reflex") and self._jammed(act):
             s["jam_escapes"] += 1
             s.update(mode="escape", led_out=s["came"], back=(s["came"] + n // 2) % n,
                      back_left=self.outside_ticks)  # fmt: skip
-        if s["mode"] == "escape":
+        if s["mode"] in ("escape", "reflex"):
             s["back_left"] -= int(act.lmc)
             if not stalled and s["back_left"] > 0:
                 return Decision(_one_hot(s["back"], n, self.escape_drive), self.recruit)
+            near = s["back"] if s["mode"] == "reflex" else None  # away from the wall met
             s.update(
                 mode="go",
                 out=0,
-                d=self._clear_direction(self._clearance(act), exclude=s["led_out"], bc=act.bc),
+                d=self._clear_direction(
+                    self._felt_clear(act), exclude=s["led_out"], near=near, bc=act.bc
+                ),  # fmt: skip
                 left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
             )
             stalled = False
@@ -359,11 +382,17 @@ class Blind(Explore):
                 s.update(mode="back", back=back, back_left=back_left, led_out=s["d"])
                 stalled = False
             else:
-                clear = self._clearance(act)
+                clear = self._felt_clear(act)
                 near_wall = clear[s["d"]] < self.avoid_deg
+                rev = (s["d"] + n // 2) % n
+                if stalled and self.reflex_escape and not self._open(act.bc)[rev]:
+                    # the way back blocked by recalled borders: escape along it
+                    s["reflex_escapes"] += 1
+                    s.update(mode="reflex", led_out=s["d"], back=rev,
+                             back_left=self.outside_ticks)  # fmt: skip
+                    return Decision(_one_hot(rev, n, self.escape_drive), self.recruit)
                 if stalled:  # an obstacle the map lacks: back off the way we came
-                    s.update(d=(s["d"] + n // 2) % n,
-                             left=int(self.rng.exponential(self.mean_run_ticks)) + 1)  # fmt: skip
+                    s.update(d=rev, left=int(self.rng.exponential(self.mean_run_ticks)) + 1)
                 elif (s["left"] <= 0 or near_wall
                         or self._silent_for(act, s["d"]) >= self.blocked_ticks):  # fmt: skip
                     s.update(
@@ -387,7 +416,7 @@ class Blind(Explore):
                 s.update(
                     mode="go",
                     out=0,
-                    d=self._clear_direction(self._clearance(act), exclude=s["led_out"], bc=act.bc),
+                    d=self._clear_direction(self._felt_clear(act), exclude=s["led_out"], bc=act.bc),
                     left=int(self.rng.exponential(self.mean_run_ticks)) + 1,
                 )
             else:

@@ -54,6 +54,7 @@ CASES = [  # (strategy, vision, n_directions, params, BC firing rate)
     ("blind", False, 8, {"outside_ticks": 5, "search_doublings": -1}, 0.15),
     ("blind", False, 8, {"outside_ticks": 5, "jam_ticks": 3}, 0.6),  # blocked all round
     ("blind", False, 8, {"outside_ticks": 5, "jam_ticks": 0}, 0.6),  # ... and standing
+    ("blind", False, 8, {"reflex_escape": False}, 0.15),  # a blocked reversal asked plainly
 ]
 
 
@@ -85,6 +86,8 @@ def test_shipped_strategy_matches_the_python_reference(name, vision, n, params, 
         assert (got_s.state["searches"] > 0) == (params.get("search_doublings", 4) >= 0)
         if bc_rate > 0.5:  # blocked all round: escaped, or stood with the escape off
             assert (got_s.state["jam_escapes"] > 0) == (params["jam_ticks"] > 0)
+        # stall reflexes whose way back was blocked: escaped, or asked plainly with it off
+        assert (got_s.state["reflex_escapes"] > 0) == params.get("reflex_escape", True)
     assert got_s.state == want_s.state
     assert got_s.rng.bit_generator.state == want_s.rng.bit_generator.state
 

@@ -128,6 +128,64 @@ def test_blind_backs_out_of_a_place_blocked_all_round():
         assert b.state["mode"] == "go"
 
 
+def test_a_stall_reflex_whose_way_back_is_blocked_escapes():
+    """Pressing a wall the map lacks (inside the map) with a recalled border behind: the
+    reflex backs out along the way it came with the escape drive (above the block) for
+    outside_ticks forward ticks, then goes on, not into the wall. With reflex_escape off it
+    asks the blocked reversal with the plain drive (the rule before report v13)."""
+    behind = np.zeros(36, bool)
+    behind[27] = True  # a recalled border at 270 degrees: south, behind a robot going north
+    for escape in (True, False):
+        b = Blind(seed=5, outside_ticks=10, stall_ticks=4, reflex_escape=escape)
+        b.decide(_act(0, pc=True, sdc_dir=2))
+        decs = [b.decide(_act(t, pc=True, sdc_dir=2, moved=False, bc=behind))
+                for t in range(1, 5)]  # fmt: skip
+        assert b.state["reflexes"] == 1 and _dir(decs[-1]) == 6  # the reversal: south
+        if not escape:
+            assert decs[-1].drive.max() == 1.5 and b.state["reflex_escapes"] == 0
+            continue
+        assert decs[-1].drive.max() == b.escape_drive
+        assert b.state["mode"] == "reflex" and b.state["reflex_escapes"] == 1
+        dirs = [_dir(b.decide(_act(t, pc=True, sdc_dir=6, bc=behind))) for t in range(5, 15)]
+        # 10 forward ticks back, then on away from the wall met (north): within 90° of south
+        assert dirs[:9] == [6] * 9 and dirs[9] in (4, 5, 7, 0)
+        assert b.state["mode"] == "go"
+    free = Blind(seed=5, outside_ticks=10, stall_ticks=4)  # the way back open: plain
+    free.decide(_act(0, pc=True, sdc_dir=2))
+    decs = [free.decide(_act(t, pc=True, sdc_dir=2, moved=False)) for t in range(1, 5)]
+    assert _dir(decs[-1]) == 6 and decs[-1].drive.max() == 1.5
+    assert free.state["reflex_escapes"] == 0 and free.state["mode"] == "go"
+
+
+def test_a_wall_the_reflex_felt_is_avoided_for_felt_ticks():
+    """After a stall reflex the wall felt (the step direction of the last forward step)
+    counts as a recalled border for felt_ticks forward ticks: a new direction is not
+    picked within avoid_deg of it. With felt_ticks 0 it is forgotten at once."""
+    for felt in (400, 0):
+        picked = []
+        for seed in range(30):
+            b = Blind(seed=seed, stall_ticks=3, mean_run_ticks=2.0, felt_ticks=felt)
+            b.decide(_act(0, pc=True, sdc_dir=0))  # going east, heading 0
+            for t in range(1, 4):  # pressing a wall to the east: the 3rd tick is the reflex
+                b.decide(_act(t, pc=True, sdc_dir=0, moved=False, heading=0.0))
+            assert b.state["reflexes"] == 1
+            assert (b.state["felt"], b.state["felt_left"]) == (0, felt)
+            for t in range(4, 40):  # runs of ~2 ticks: many new directions, none blocked
+                picked.append(_dir(b.decide(_act(t, pc=True, sdc_dir=None, lmc=False))))
+        near_east = sum(d == 0 for d in picked)  # 1 and 7 are avoid_deg (45) from it
+        if felt:
+            assert near_east == 0  # never nearer the wall felt than avoid_deg
+        else:
+            assert near_east > 0
+    b = Blind(seed=1, stall_ticks=3, felt_ticks=5)
+    b.decide(_act(0, pc=True, sdc_dir=0))
+    for t in range(1, 4):
+        b.decide(_act(t, pc=True, sdc_dir=0, moved=False))
+    for t in range(4, 9):  # 5 forward ticks: the felt wall is forgotten
+        b.decide(_act(t, pc=True, sdc_dir=4))
+    assert b.state["felt_left"] == 0
+
+
 def test_explore_recruit_drive_pulses():
     e = Explore(seed=0, recruit_every=50)
     drives = [e.decide(_act(t, sdc_dir=None)).recruit for t in range(500)]

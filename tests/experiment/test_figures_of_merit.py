@@ -18,7 +18,7 @@ from gridbot.world import Maze
 
 def test_report_figures_are_shares_or_null(finished_run):
     rep = json.loads((finished_run / "report.json").read_text())
-    assert rep["report_version"] == REPORT_VERSION == 12
+    assert rep["report_version"] == REPORT_VERSION == 13
     assert all(st["heading_corrections"] is None for st in rep["stages"])  # no anchoring
     assert all(st["position_corrections"] is None for st in rep["stages"])
     shares = [rep[k] for k in ("coverage", "coverage_pc0", "coverage_pc1", "coverage_near",
@@ -48,6 +48,13 @@ def test_report_figures_are_shares_or_null(finished_run):
         assert (st["stall_reflexes"] is None) == (st["strategy"] != "blind")
         assert (st["lost_searches"] is None) == (st["strategy"] != "blind")
         assert (st["jam_escapes"] is None) == (st["strategy"] != "blind")
+        assert (st["reflex_escapes"] is None) == (st["strategy"] != "blind")
+        if st["strategy"] == "blind":  # escaped reflexes are reflexes
+            assert 0 <= st["reflex_escapes"] <= st["stall_reflexes"]
+        # reach clear of walls: blind stages only, and no more than the reach
+        assert (st["reach_clear"] is None) == st["vision"]
+        if not st["vision"]:
+            assert 0.0 <= st["reach_clear"] <= st["reach"] + 0.05
         for k in ("boundary_laps", "obstacle_laps", "short_laps"):
             assert (st[k] is None) == (st["strategy"] != "wall_follow")
     assert rep["stages"][0]["boundary_followed"] > 0.0  # the wall-follower follows walls
@@ -58,6 +65,26 @@ def test_report_figures_are_shares_or_null(finished_run):
     assert rep["odometry"] == "ideal" and odo["bad_ticks"] == 0 and odo["ticks"] > 0
     for k in ("heading_error_deg", "position_error_m"):  # vision spans part of the run
         assert 0.0 <= rep[k]["max_with_vision"] <= rep[k]["max"]
+
+
+def test_reach_clear_of_walls_leaves_out_the_samples_in_contact(finished_run):
+    """``reach_clear`` counts the blind samples taken clear of walls only: all of them in
+    contact reach nothing; none in contact reach what all the samples reach."""
+    from gridbot.experiment.runfolder.rundata import RunData
+    from gridbot.experiment.scoring.paths import stage_paths
+
+    data = RunData(finished_run)
+    samples = vars(data.checkpoint["counters"])["blind_samples"]
+    assert len(samples) > 0
+    touching = [(t, x, y, bc, True, *rest) for t, x, y, bc, _, *rest in samples]
+    clear = [(t, x, y, bc, False, *rest) for t, x, y, bc, _, *rest in samples]
+    k = next(i for i, st in enumerate(data.protocol.stages) if not st.vision)
+    assert stage_paths(data, touching)[k]["reach_clear"] == 0.0
+    free = metrics.free_points(data.maze)
+    sp = data.stages[k]
+    xy = np.array([(x, y) for t, x, y, *_ in samples if sp.start <= t < sp.stop])
+    assert stage_paths(data, clear)[k]["reach_clear"] == metrics.path_reach(free, xy) > 0.0
+    assert stage_paths(data)[k]["reach_clear"] is None  # without samples: not known
 
 
 def test_empty_denominators_are_null():

@@ -140,7 +140,8 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     assert saved["connectome"]["place"]["gate_layer"] == 4
     ideal = RunData(tmp_path / "ideal")
     assert "hd_cmp" not in ideal.layers and not ideal.connectome_config.anchoring.on
-    assert "veto" in ideal.layers and ideal.brain.conn.n_neurons == 3457
+    assert "veto" in ideal.layers and ideal.brain.conn.n_neurons == 3457 + 4 * 58  # GDC per ray
+    assert saved["connectome"]["goal"]["pairing"] == "ray"
     assert "load" not in ideal.layers and "load" in RunData(tmp_path / "wheel").layers
     assert saved["connectome"]["motor"]["load_threshold"] is None  # auto, resolved: ideal
     wheel_saved = yaml.safe_load((tmp_path / "wheel" / "config.yaml").read_text())
@@ -149,12 +150,17 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     del saved["connectome"]["motor"]["load_threshold"]
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
     assert RunData(tmp_path / "ideal").connectome_config.motor.load_threshold is None
+    # ... and one of before report v13 (no goal.pairing) with one GDC per colour
+    del saved["connectome"]["goal"]["pairing"]
+    (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
+    assert RunData(tmp_path / "ideal").connectome_config.goal.pairing == "any"
     # a folder of before (no connectome section) ran the four modules, the token port
     del saved["connectome"]
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
     old = RunData(tmp_path / "ideal").connectome_config
     assert old.grid.spacings == (0.25, 0.7, 1.0, 7.0) and old.place.gate_layer is None
     assert old.place.token_port and not old.anchoring.on and old.motor.load_threshold is None
+    assert old.goal.pairing == "any"
 
 
 def test_the_pool_is_sized_from_the_world(tiny_protocol, tmp_path, capsys):

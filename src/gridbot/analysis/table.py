@@ -84,11 +84,13 @@ COLUMNS = [
     ("wall-follow: boundary followed (laps of it / round obstacles)", lambda r: _wall_follow(r)),
     ("blind contacts: onsets / events / s",
      lambda r: _contacts(r, _stage(r, vision=False))),
-    ("blind stall reflexes",
-     lambda r: _f((_stage(r, vision=False) or {}).get("stall_reflexes"), "d")),
-    ("blind reach / longest standstill (s)",
+    ("blind stall reflexes (escaped)",
+     lambda r: (lambda st: _f(st.get("stall_reflexes"), "d") + (
+         "" if st.get("reflex_escapes") is None else f" ({st['reflex_escapes']})"))(
+             _stage(r, vision=False) or {})),
+    ("blind reach / clear of walls / longest standstill (s)",
      lambda r: (lambda st: "–" if st is None else
-                f"{_f(st.get('reach'), '.2f')} / "
+                f"{_f(st.get('reach'), '.2f')} / {_f(st.get('reach_clear'), '.2f')} / "
                 f"{_f(st.get('longest_standing_s', st.get('longest_stop_s')), '.0f')}")(
                     _stage(r, vision=False))),
     ("heading error, max with vision / final (°)",

@@ -1,7 +1,8 @@
 """Encoders: one observation -> the input currents of the connectome's input ports.
 
 - ``scan`` (metres per ray, +inf no return, NaN invalid / vision off) -> ``sbc``;
-- ``colour`` (per ray: -1 none, 0..3 goal colour) -> ``gdc``;
+- ``colour`` (per ray: -1 none, 0..3 goal colour) -> ``gdc`` (one cell per colour and
+  SBC offset: the ray's, as the scan's; with ``goal.pairing: any``, one per colour);
 - ``odometry`` ``(v m/s, omega rad/s)`` -> ``speed`` and ``rot`` (signed pairs, in the
   cells' own units). What the counters cannot count (more than one spike per tick) is
   clipped and counted in :attr:`Encoder.stats`, never silently lost.
@@ -80,6 +81,8 @@ class Encoder:
         self.n_sbc = s.n_bands * s.n_offsets
         self.n_offsets = s.n_offsets
         self.n_colours = cfg.goal.n_colours
+        #: gdc cells per colour: one per SBC offset (``goal.pairing: ray``) or one
+        self.gdc_per_colour = self.n_offsets if cfg.goal.pairing == "ray" else 1
         self.dt = cfg.dt
         self.delta = cfg.odometry.distance_per_spike
         self.deg_per_spike = 360.0 / cfg.head_direction.n_cells
@@ -110,8 +113,9 @@ class Encoder:
                    self.n_offsets, out)  # fmt: skip
 
     def colour(self, colour: np.ndarray, scan: np.ndarray | None = None) -> np.ndarray:
-        """GDC currents: 1 for each goal colour seen on some (valid) ray."""
-        out = np.zeros(self.n_colours)
+        """GDC currents: 1 for each (goal colour, SBC offset) seen on some (valid) ray of
+        that offset (``goal.pairing: any``: for each goal colour seen on some ray)."""
+        out = np.zeros(self.n_colours * self.gdc_per_colour)
         self.colour_into(colour, scan, out)
         return out
 
@@ -120,7 +124,12 @@ class Encoder:
         c = np.asarray(colour)
         self._check(c, "colour")
         r = self._no_scan if scan is None else np.asarray(scan, dtype=float)
-        _colour_bins(c.astype(np.int64, copy=False), r, self.n_colours, out)
+        c = c.astype(np.int64, copy=False)
+        if self.gdc_per_colour == 1:
+            _colour_bins(c, r, self.n_colours, out)
+        else:
+            _colour_ray_bins(c, r, self.n_colours, self._in_fov, self._offset, self.n_offsets,
+                             out)  # fmt: skip
 
     def odometry(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """``(speed currents [FWD, BACK], rot currents [CW, CCW])``, clipped to one spike
@@ -168,6 +177,16 @@ def _scan_bins(r, search, n_bands, in_fov, offset, n_offsets, out):  # pragma: n
             b += 1
         if 1 <= b <= n_bands:
             out[(b - 1) * n_offsets + offset[i]] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _colour_ray_bins(c, r, n_colours, in_fov, offset, n_offsets, out):  # pragma: no cover
+    """``out[c * n_offsets + offset] = 1`` for each ray in the FOV with a goal colour and a
+    finite range (the scan's offsets: the cell pairs with that ray's SBCs)."""
+    out[:] = 0.0
+    for i in range(c.size):
+        if 0 <= c[i] < n_colours and np.isfinite(r[i]) and in_fov[i]:
+            out[c[i] * n_offsets + offset[i]] = 1.0
 
 
 @njit(cache=True, nogil=True)

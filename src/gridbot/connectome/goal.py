@@ -1,8 +1,12 @@
 """Goal detection cells (GDC) and goal cells (GoalC).
 
-- ``gdc`` (4): input port, 1 while goal colour c is seen on some ray.
-- ``goal_vis`` (4): ``GDC[c] (d0) x SBC_near[o] (d0)``, one tree per near offset: the goal
-  colour is seen while a border is near.
+- ``gdc`` (4 x 59 SBC offsets; ``goal.pairing: any``: 4): input port, 1 while goal colour
+  c is seen on a ray of that SBC offset (``any``: on some ray).
+- ``goal_vis`` (4): ``GDC[c, o] (d0) x SBC_near[o] (d0)``, one tree per near offset: the
+  goal colour and a near border on the same ray, the goal close (paper §5: "the sensory
+  border information was integrated into GDC outputs to determine whether the goal was
+  close"); ``any``: ``GDC[c] x SBC_near[o]``, the colour seen while some border is near,
+  which along a corridor's side walls is anywhere the patch is in view.
 - ``goalc`` (4): ``goal_vis`` (fixed) + ``pc`` (STDP, starts empty, gated by ``goal_vis``),
   so after learning GC -> PC -> GoalC recalls the goal with vision off.
 
@@ -23,10 +27,14 @@ from gridbot.engine import STDP, Multiply, Network, Projection
 def add_goal(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt, g, s = cfg.dt, cfg.goal, cfg.sensory
     n = g.n_colours
-    net.add(threshold_unit("gdc", n, dt, input_port=True))
-    net.add(threshold_unit("goal_vis", n, dt))
     offs = s.offsets_deg
-    a_idx = np.tile(np.arange(n), (offs.size, 1))
+    if g.pairing == "ray":  # GDC cell (c, o) = c * n_offsets + o: tree o pairs it with SBC o
+        net.add(threshold_unit("gdc", n * s.n_offsets, dt, input_port=True))
+        a_idx = np.arange(n)[None, :] * s.n_offsets + (offs - s.offset_min)[:, None]
+    else:
+        net.add(threshold_unit("gdc", n, dt, input_port=True))
+        a_idx = np.tile(np.arange(n), (offs.size, 1))
+    net.add(threshold_unit("goal_vis", n, dt))
     net.add(Multiply("goal_from_gdc", "goal_vis", "gdc", a_idx, "sbc", sbc_index(0, offs, cfg)))
     net.add(threshold_unit("goalc", n, dt, threshold=g.threshold))
     net.add(Projection("goal_vis_goalc", "goal_vis", "goalc", np.eye(n) * 2 * g.threshold))

@@ -32,18 +32,22 @@ KIND_WALL_FOLLOW, KIND_EXPLORE, KIND_BLIND = 0, 1, 2
 # the lap's travel (forward speed-cell spikes), short loops left, ticks without a forward
 # speed-cell spike, escapes from a place the follower could not leave, the blind search's
 # current excursion (0: not searching) and excursions begun, the SDC direction of the last
-# forward step, ticks blocked all round and the blind escapes from it
+# forward step, ticks blocked all round and the blind escapes from it, and the blind stall
+# reflexes whose reversal the recalled borders blocked (escaped instead), and the step
+# direction of the last wall the reflex felt with the forward ticks it is still avoided
 (S_INIT, S_D, S_WATCH, S_SILENT, S_MODE, S_T, S_LOST, S_SEEN_T, S_SEEN_L, S_SEEN_R, S_SIDE,
  S_MOVED, S_LEFT, S_OUT, S_BACK, S_BACK_LEFT, S_LED_OUT, S_STALL, S_REFLEXES, S_LAP_PC,
  S_LAP_TURN, S_OBSTACLE_LAPS, S_BOUNDARY_LAPS, S_LAP_MOVED, S_SHORT_LAPS, S_STILL,
- S_ESCAPES, S_TRIES, S_SEARCHES, S_CAME, S_JAM, S_JAM_ESCAPES) = range(32)  # fmt: skip
-S_SIZE = 32
+ S_ESCAPES, S_TRIES, S_SEARCHES, S_CAME, S_JAM, S_JAM_ESCAPES,
+ S_REFLEX_ESCAPES, S_FELT, S_FELT_LEFT) = range(35)  # fmt: skip
+S_SIZE = 35
 # parameters (float64)
 (P_BLOCKED, P_N, P_RECRUIT, P_PROBE_AFTER, P_OUTER, P_VISION, P_ADAPT_AFTER, P_ADAPT_MIN,
  P_MEAN_RUN, P_RECRUIT_EVERY, P_OUTSIDE, P_AVOID, P_RETRACE, P_AWAY,
  P_STALL, P_HD_CELLS, P_LAP_DEG, P_LEAVE, P_LAP_GIVE_UP, P_SPIKE_M,
- P_LAP_MIN_M, P_BLOCK_DEG, P_STUCK, P_SEARCH, P_JAM, P_ESCAPE_DRIVE) = range(26)  # fmt: skip
-P_SIZE = 26
+ P_LAP_MIN_M, P_BLOCK_DEG, P_STUCK, P_SEARCH, P_JAM, P_ESCAPE_DRIVE,
+ P_REFLEX_ESCAPE, P_FELT) = range(28)  # fmt: skip
+P_SIZE = 28
 # activity (int64): flags, then the turn (CCW - CW rotation spikes) and the first firing PC
 A_PC0, A_PC1, A_RECRUITED, A_NEAR, A_LMC, A_LEFT, A_RIGHT, A_MOVED, A_TURN, A_FIRST_PC = range(10)
 A_LOADED = 10
@@ -58,7 +62,8 @@ _KEYS = {"d": S_D, "silent": S_SILENT, "t": S_T, "lost": S_LOST, "seen_t": S_SEE
          "boundary_laps": S_BOUNDARY_LAPS, "lap_moved": S_LAP_MOVED,
          "short_laps": S_SHORT_LAPS, "still": S_STILL, "escapes": S_ESCAPES, "tries": S_TRIES,
          "searches": S_SEARCHES, "came": S_CAME, "jam": S_JAM,
-         "jam_escapes": S_JAM_ESCAPES}  # fmt: skip
+         "jam_escapes": S_JAM_ESCAPES, "reflex_escapes": S_REFLEX_ESCAPES,
+         "felt": S_FELT, "felt_left": S_FELT_LEFT}  # fmt: skip
 
 
 @dataclass

@@ -21,10 +21,12 @@ from gridbot.experiment.decision.base import (
     P_BLOCK_DEG,
     P_BLOCKED,
     P_ESCAPE_DRIVE,
+    P_FELT,
     P_JAM,
     P_MEAN_RUN,
     P_OUTSIDE,
     P_RECRUIT,
+    P_REFLEX_ESCAPE,
     P_RETRACE,
     P_SEARCH,
     P_STALL,
@@ -32,6 +34,8 @@ from gridbot.experiment.decision.base import (
     S_BACK_LEFT,
     S_CAME,
     S_D,
+    S_FELT,
+    S_FELT_LEFT,
     S_INIT,
     S_JAM,
     S_JAM_ESCAPES,
@@ -39,6 +43,7 @@ from gridbot.experiment.decision.base import (
     S_LEFT,
     S_MODE,
     S_OUT,
+    S_REFLEX_ESCAPES,
     S_REFLEXES,
     S_SEARCHES,
     S_STALL,
@@ -50,7 +55,8 @@ from gridbot.experiment.decision.base import (
 )
 from gridbot.experiment.decision.explore import Explore
 
-GO, BACK, LOST, ESCAPE = 0, 1, 2, 3
+#: the modes; REFLEX: backing out of a stall whose way back a recalled border blocks
+GO, BACK, LOST, ESCAPE, REFLEX = 0, 1, 2, 3, 4
 
 
 @njit(cache=True, nogil=True)
@@ -67,8 +73,12 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
         st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
         st[S_CAME] = st[S_D]
     stalled = _stalled(p, st, act)
+    if st[S_FELT_LEFT] > 0:
+        st[S_FELT_LEFT] -= act[A_LMC]
     if stalled:
         st[S_REFLEXES] += 1
+        # the wall felt lies the way the robot last stepped forward: avoid it a while
+        st[S_FELT], st[S_FELT_LEFT] = st[S_CAME], int(p[P_FELT])
     if pc_active:
         st[S_TRIES] = 0  # the map found: a search is over
     if act[A_MOVED]:  # the way the robot came: the SDC firing on a forward step
@@ -76,7 +86,8 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             if sdc[k]:
                 st[S_CAME] = k
                 break
-    if st[S_MODE] != ESCAPE and _jammed(p, st, sdc, bc, n):
+    escaping = st[S_MODE] == ESCAPE or st[S_MODE] == REFLEX
+    if not escaping and _jammed(p, st, sdc, bc, n):
         # recalled borders block every direction: back out the way the robot came in,
         # with a drive above the block (it came that way, so the way is open)
         st[S_JAM_ESCAPES] += 1
@@ -84,12 +95,14 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
         st[S_BACK] = (st[S_CAME] + n // 2) % n
         st[S_BACK_LEFT] = int(p[P_OUTSIDE])
         st[S_MODE] = ESCAPE
-    if st[S_MODE] == ESCAPE:
+    if st[S_MODE] == ESCAPE or st[S_MODE] == REFLEX:
         st[S_BACK_LEFT] -= act[A_LMC]
         if not stalled and st[S_BACK_LEFT] > 0:
             drive[st[S_BACK] % n] = p[P_ESCAPE_DRIVE]
             return p[P_RECRUIT]
-        _go_on(p, st, rng, bc, n, clear, scratch)  # backed out (or met a wall)
+        # backed out (or met a wall); after a reflex, on away from the wall it met (the
+        # clearest direction within away_steps of the way back), not along it
+        _go_on(p, st, rng, bc, n, clear, scratch, st[S_BACK] if st[S_MODE] == REFLEX else -1)
         stalled = False
     if st[S_MODE] == GO:
         st[S_LEFT] -= 1
@@ -104,10 +117,21 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             st[S_MODE], st[S_LED_OUT] = BACK, st[S_D]
             stalled = False
         else:
-            _clearance(bc, n, clear)
+            _felt_clearance(p, st, bc, n, clear)
             near_wall = clear[st[S_D]] < p[P_AVOID]
             if stalled:  # an obstacle the map lacks: back off the way we came (a reflex)
-                st[S_D] = (st[S_D] + n // 2) % n
+                rev = (st[S_D] + n // 2) % n
+                if p[P_REFLEX_ESCAPE] and _blocked(bc, bc.size, rev * 360.0 / n,
+                                                   p[P_BLOCK_DEG]):  # fmt: skip
+                    # the recalled borders block the way back (the coarse recall): the
+                    # robot came that way, so it is open; back out with the escape drive
+                    st[S_REFLEX_ESCAPES] += 1
+                    st[S_LED_OUT], st[S_BACK] = st[S_D], rev
+                    st[S_BACK_LEFT] = int(p[P_OUTSIDE])
+                    st[S_MODE] = REFLEX
+                    drive[rev] = p[P_ESCAPE_DRIVE]
+                    return p[P_RECRUIT]
+                st[S_D] = rev
                 st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
             elif (st[S_LEFT] <= 0 or near_wall
                   or _silent_for(st, sdc, st[S_D]) >= blocked):  # fmt: skip
@@ -129,7 +153,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
                 st[S_MODE], st[S_OUT] = GO, 0
                 st[S_LEFT] = int(10.0 * _reach(p, st))
         elif pc_active or st[S_BACK_LEFT] <= 0 or is_blocked:
-            _go_on(p, st, rng, bc, n, clear, scratch)
+            _go_on(p, st, rng, bc, n, clear, scratch, -1)
         else:
             drive[st[S_BACK] % n] = DRIVE
             return p[P_RECRUIT]
@@ -143,14 +167,26 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
 
 
 @njit(cache=True, nogil=True)
-def _go_on(p, st, rng, bc, n, clear, scratch):  # pragma: no cover
+def _go_on(p, st, rng, bc, n, clear, scratch, near):  # pragma: no cover
     """The end of a retrace or an escape: go on in a new direction, not the one that led
-    out (``led_out``), with a new run length."""
-    _clearance(bc, n, clear)
+    out (``led_out``; with ``near`` >= 0, the clearest within ``away_steps`` of it), with
+    a new run length."""
+    _felt_clearance(p, st, bc, n, clear)
     st[S_MODE], st[S_OUT] = GO, 0
-    st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], -1, p[P_AWAY], scratch, bc,
+    st[S_D] = _pick(rng, clear, p[P_AVOID], st[S_LED_OUT], near, p[P_AWAY], scratch, bc,
                     p[P_BLOCK_DEG])  # fmt: skip
     st[S_LEFT] = int(rng.exponential(p[P_MEAN_RUN])) + 1
+
+
+@njit(cache=True, nogil=True)
+def _felt_clearance(p, st, bc, n, clear):  # pragma: no cover
+    """Per direction, degrees to the nearest firing BC or, for ``felt_ticks`` forward
+    ticks after a stall reflex, to the step direction of the wall it felt."""
+    _clearance(bc, n, clear)
+    if st[S_FELT_LEFT] > 0:
+        f = st[S_FELT] * 360.0 / n
+        for k in range(n):
+            clear[k] = min(clear[k], abs((k * 360.0 / n - f + 180.0) % 360.0 - 180.0))
 
 
 @njit(cache=True, nogil=True)
@@ -294,6 +330,15 @@ class Blind(Explore):
     with ``escape_drive``, a drive above the block, for ``outside_ticks`` forward ticks
     (``jam_escapes`` in the state counts them), then goes on as at a recalled border but
     not the way in. ``jam_ticks: 0`` stands still instead (the rule before report v11).
+    A stall reflex whose way back the recalled borders block escapes the same way
+    (``reflex_escapes`` counts them; mode ``reflex``): the robot came that way, so it is
+    open; then it goes on away from the wall it met (the clearest direction within
+    ``away_steps`` of the way back). Without it the SDC layer kept the blocked reversal
+    from firing and the robot pressed the wall again, for up to 516 s
+    (``reflex_escape: false``: the rule before report v13). After any stall reflex the
+    wall felt (the step direction of the last forward step) counts as a recalled border
+    in the choice of direction for ``felt_ticks`` forward ticks (``felt``, ``felt_left``
+    in the state; 0: forgotten at once, as before report v13).
 
     A direction is left when a recalled border comes within ``avoid_deg`` of it, when its
     SDC stays silent (blocked); the new one is the clearest direction at most
@@ -334,18 +379,28 @@ class Blind(Explore):
     #: at ``step.block_weight`` 10 on the SDC output, where the drive counts at
     #: ``step.hold_drive`` 0.5 (0.5 x 200 > 70); raise it with a stronger block
     escape_drive: float = 200.0
+    #: a stall reflex whose reversal a recalled border blocks backs out with
+    #: ``escape_drive`` for ``outside_ticks`` forward ticks (false: it asks the blocked
+    #: reversal with the plain drive, as before report v13)
+    reflex_escape: bool = True
+    #: a wall the stall reflex felt counts as a recalled border in the step direction it
+    #: was met for this many forward ticks (400: 0.8 m, about a place field; 0: off, as
+    #: before report v13): the robot turns away from it instead of back into it
+    felt_ticks: int = 400
 
     rule: ClassVar = staticmethod(blind_rule)
     KIND: ClassVar[int] = KIND_BLIND
-    MODES: ClassVar[tuple[str, ...]] = ("go", "back", "lost", "escape")
+    MODES: ClassVar[tuple[str, ...]] = ("go", "back", "lost", "escape", "reflex")
     KEYS: ClassVar[tuple[str, ...]] = ("d", "out", "left", "back", "back_left", "led_out",
                                        "stall", "reflexes", "tries", "searches", "came", "jam",
-                                       "jam_escapes")  # fmt: skip
+                                       "jam_escapes", "reflex_escapes", "felt",
+                                       "felt_left")  # fmt: skip
 
     def params(self) -> np.ndarray:
         p = super().params()
         p[P_OUTSIDE], p[P_AVOID], p[P_RETRACE] = self.outside_ticks, self.avoid_deg, self.retrace
         p[P_AWAY], p[P_STALL] = self.away_steps, self.stall_ticks
         p[P_SEARCH], p[P_JAM] = self.search_doublings, self.jam_ticks
-        p[P_ESCAPE_DRIVE] = self.escape_drive
+        p[P_ESCAPE_DRIVE], p[P_REFLEX_ESCAPE] = self.escape_drive, float(self.reflex_escape)
+        p[P_FELT] = self.felt_ticks
         return p

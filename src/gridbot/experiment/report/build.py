@@ -30,8 +30,11 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: charge in the ``heading: false`` ablation, and adds the wall memory's position
 #: corrections per stage (``position_corrections``: None without it); 10 adds the blind
 #: strategy's search excursions when lost (``lost_searches`` per stage); 11 its escapes
-#: from places whose recalled borders block every direction (``jam_escapes`` per stage)
-REPORT_VERSION = 12
+#: from places whose recalled borders block every direction (``jam_escapes`` per stage);
+#: 12 adds the load cell to the stall reflex (same fields); 13 adds the stall reflexes
+#: that escaped because their way back was blocked (``reflex_escapes``) and the blind
+#: reach not counting samples in contact with a wall (``reach_clear``) per stage
+REPORT_VERSION = 13
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
@@ -129,6 +132,10 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
                 "lost_searches": state.get("searches", 0 if st.strategy == "blind" else None),
                 # ... and its escapes from a place blocked all round (None: it has none)
                 "jam_escapes": state.get("jam_escapes", 0 if st.strategy == "blind" else None),
+                # ... and its stall reflexes that escaped, the way back blocked (None: none)
+                "reflex_escapes": state.get(
+                    "reflex_escapes", 0 if st.strategy == "blind" else None
+                ),  # fmt: skip
                 # the wall compass's comparator spikes (None: no anchoring)
                 "heading_corrections": corrections.get(sp.name),
                 "position_corrections": moved.get(sp.name),
@@ -139,7 +146,11 @@ def build_report(data: RunData, counters: Counters, status: str, wall_seconds: f
                 },  # fmt: skip
             }
             for st, sp, path, state in zip(
-                protocol.stages, data.stages, stage_paths(data), states, strict=True
+                protocol.stages,
+                data.stages,
+                stage_paths(data, c.blind_samples),
+                states,
+                strict=True,
             )  # fmt: skip
         ],
         "pc0": pc0,
@@ -226,22 +237,26 @@ def markdown(rep: dict) -> str:
     lines = [
         f"# Gridbot run (seed {rep['seed']}, {rep['status']})",
         "",
-        "| stage | robot time | path | reach (free space within 0.25 m) | boundary followed "
-        "| standing still (longest) | turning in place | contacts: onsets / events / seconds "
-        "| stall reflexes | lost searches | escapes (blocked all round) |",
+        "| stage | robot time | path | reach (free space within 0.25 m) / clear of walls "
+        "| boundary followed | standing still (longest) | turning in place "
+        "| contacts: onsets / events / seconds | stall reflexes (escaped: way back blocked) "
+        "| lost searches | escapes (blocked all round) |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for st in rep["stages"]:
         c = rep["contacts"][st["name"]]
         reflexes, searches = st.get("stall_reflexes"), st.get("lost_searches")
-        jams = st.get("jam_escapes")
+        jams, esc = st.get("jam_escapes"), st.get("reflex_escapes")
+        clear = st.get("reach_clear")
         lines.append(
             f"| {st['name']} | {st['seconds'] / 60:.1f} min | {st['distance_m']:.1f} m | "
-            f"{_f(st['reach'], '.2f')} | {_f(st['boundary_followed'], '.2f')} | "
+            f"{_f(st['reach'], '.2f')}{'' if clear is None else ' / ' + _f(clear, '.2f')} | "
+            f"{_f(st['boundary_followed'], '.2f')} | "
             f"{st['standing_s']:.0f} s ({st['longest_standing_s']:.1f} s) | "
             f"{st['turning_in_place_s']:.0f} s | "
             f"{c['onsets']} / {c['events']} / {c['seconds']:.1f} | "
-            f"{'–' if reflexes is None else reflexes} | "
+            f"{'–' if reflexes is None else reflexes}"
+            f"{'' if esc is None else f' ({esc})'} | "
             f"{'–' if searches is None else searches} | "
             f"{'–' if jams is None else jams} |"
         )

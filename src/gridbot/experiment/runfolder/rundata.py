@@ -112,7 +112,8 @@ class RunData(LearnedNetwork):
         # a run records the network it builds (always since the gate module, 2026-12-24;
         # before, whenever it was not the default): a folder without a connectome section
         # ran the default of before, four GC modules, no gate, no anchoring (and no load
-        # cell: a section without motor.load_threshold was written before report v12)
+        # cell: a section without motor.load_threshold was written before report v12; one
+        # GDC per colour: a section without goal.pairing was written before report v13)
         section = self.config.get("connectome")
         if section is None:
             section = {"grid": {"spacings": list(FOUR_MODULES)}, "anchoring": {"enabled": False}}
@@ -122,6 +123,9 @@ class RunData(LearnedNetwork):
         motor = section.get("motor") if isinstance(section.get("motor"), dict) else {}
         if "load_threshold" not in motor:  # written before report v12: no load cell
             section = {**section, "motor": {**motor, "load_threshold": None}}
+        goal = section.get("goal") if isinstance(section.get("goal"), dict) else {}
+        if "pairing" not in goal:  # written before report v13: one GDC per colour
+            section = {**section, "goal": {**goal, "pairing": "any"}}
         return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property

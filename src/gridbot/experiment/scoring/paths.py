@@ -4,6 +4,9 @@ Computed after the run from the per-tick true pose (ground truth, for the report
 
 - ``distance_m``: the path length (the step into a stage's first tick counts in it);
 - ``reach``: the share of the reachable free space within 0.25 m of the path;
+  ``reach_clear`` (stages without vision, report v13): the same of the blind samples
+  (every 0.1 m of path) taken while not touching a wall, so ground covered pressing or
+  sliding along a wall does not count;
 - ``stopped_s`` and ``longest_stop_s``: time with a true translation speed below 1 cm/s
   (turning in place included), in all and in the longest run; split into
   ``standing_s`` / ``longest_standing_s`` (not moving and not turning: true rotation
@@ -96,8 +99,10 @@ def covered(points: np.ndarray, path_xy: np.ndarray, within: float) -> float | N
     return float((d <= within).mean())
 
 
-def stage_paths(data: Any) -> list[dict]:
-    """Per stage of the run read by ``data`` (a ``RunData``): the figures above."""
+def stage_paths(data: Any, blind_samples: list | None = None) -> list[dict]:
+    """Per stage of the run read by ``data`` (a ``RunData``): the figures above
+    (``blind_samples``: the scorer's, ``(tick, x, y, bcs, in contact, ...)``; without
+    them ``reach_clear`` is ``None``)."""
     from gridbot.experiment.scoring import metrics
 
     table, stage = data.table, data.stage_index
@@ -106,13 +111,19 @@ def stage_paths(data: Any) -> list[dict]:
     radius = data.maze.robot.radius
     boundary = outer_boundary(data.maze, clearance=radius)
     cells = outer_boundary(data.maze)
+    samples = np.array([(t, x, y, bool(c)) for t, x, y, _, c, *_ in blind_samples or []],
+                       float).reshape(-1, 4)  # fmt: skip
     out = []
-    for k in range(len(data.stages)):
+    for k, (sp, st) in enumerate(zip(data.stages, data.protocol.stages, strict=True)):
         sel = stage == k
         xy = table[sel, :2]
+        mine = (samples[:, 0] >= sp.start) & (samples[:, 0] < sp.stop) & (samples[:, 3] == 0)
+        clear = None if st.vision or blind_samples is None else metrics.path_reach(
+            free, samples[mine, 1:3], REACH_M)  # fmt: skip
         out.append({
             "distance_m": float(step[stage[1:] == k].sum()),
             "reach": metrics.path_reach(free, table[sel][::10, :2], REACH_M),
+            "reach_clear": clear,
             **stops(table[sel, :3], data.dt),
             "boundary_followed": covered(boundary, xy[::FOLLOW_EVERY], FOLLOW_M - radius),
             "boundary_followed_cells": covered(cells, xy[::FOLLOW_EVERY], FOLLOW_M),
