@@ -19,7 +19,7 @@ from numba import njit
 
 from gridbot.connectome.anchoring import sense_walls
 from gridbot.connectome.decode import _combine, _phases
-from gridbot.connectome.encode import BAD_FACTOR
+from gridbot.connectome.encode import BAD_FACTOR, _colour_bins, _scan_bins
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
 from gridbot.engine.build import H_EXT, H_HCNT, H_HLST, H_N, H_NPOP, H_R, H_SPK
@@ -204,29 +204,11 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
         fb[e + bi[BI_ROT_FINE] + 2 * j] = -turn
         fb[e + bi[BI_ROT_FINE] + 2 * j + 1] = turn
     o = e + bi[BI_SBC]
-    for i in range(bi[BI_N_SBC]):
-        fb[o + i] = 0.0
-    nb, noff, n_edges = bi[BI_N_BANDS], bi[BI_N_OFFSETS], search.size
-    for i in range(scan.size):  # encode._scan_bins
-        x = scan[i]
-        if not np.isfinite(x) or not in_fov[i]:
-            continue
-        b = 0
-        while b < n_edges and search[b] <= x:
-            b += 1
-        if 1 <= b <= nb:
-            fb[o + (b - 1) * noff + offset[i]] = 1.0
-    o = e + bi[BI_GDC]
-    ng, nc = bi[BI_N_GDC], bi[BI_N_COLOURS]
-    for i in range(ng):
-        fb[o + i] = 0.0
-    per = ng // nc  # cells per colour: 1 (goal.pairing any) or one per SBC offset (ray)
-    for i in range(colour.size):  # encode._colour_bins / _colour_ray_bins
-        if 0 <= colour[i] < nc and np.isfinite(scan[i]):
-            if per == 1:
-                fb[o + colour[i]] = 1.0
-            elif in_fov[i]:
-                fb[o + colour[i] * noff + offset[i]] = 1.0
+    _scan_bins(scan, search, bi[BI_N_BANDS], in_fov, offset, bi[BI_N_OFFSETS],
+               fb[o : o + bi[BI_N_SBC]])  # fmt: skip
+    o, ng, nc = e + bi[BI_GDC], bi[BI_N_GDC], bi[BI_N_COLOURS]
+    # gdc cells per colour: 1 (goal.pairing any) or one per SBC offset (ray)
+    _colour_bins(colour, scan, nc, ng // nc, in_fov, offset, fb[o : o + ng])
     sense_walls(fb[e:], anchor, scan)  # the wall cells' ports (nothing without anchoring)
     for i in range(bi[BI_N_SDC]):
         fb[e + bi[BI_SDC_RACE] + i] = drive[i] * bf[BF_DRIVE_GAIN]

@@ -124,12 +124,8 @@ class Encoder:
         c = np.asarray(colour)
         self._check(c, "colour")
         r = self._no_scan if scan is None else np.asarray(scan, dtype=float)
-        c = c.astype(np.int64, copy=False)
-        if self.gdc_per_colour == 1:
-            _colour_bins(c, r, self.n_colours, out)
-        else:
-            _colour_ray_bins(c, r, self.n_colours, self._in_fov, self._offset, self.n_offsets,
-                             out)  # fmt: skip
+        _colour_bins(c.astype(np.int64, copy=False), r, self.n_colours, self.gdc_per_colour,
+                     self._in_fov, self._offset, out)  # fmt: skip
 
     def odometry(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """``(speed currents [FWD, BACK], rot currents [CW, CCW])``, clipped to one spike
@@ -180,19 +176,15 @@ def _scan_bins(r, search, n_bands, in_fov, offset, n_offsets, out):  # pragma: n
 
 
 @njit(cache=True, nogil=True)
-def _colour_ray_bins(c, r, n_colours, in_fov, offset, n_offsets, out):  # pragma: no cover
-    """``out[c * n_offsets + offset] = 1`` for each ray in the FOV with a goal colour and a
-    finite range (the scan's offsets: the cell pairs with that ray's SBCs)."""
-    out[:] = 0.0
-    for i in range(c.size):
-        if 0 <= c[i] < n_colours and np.isfinite(r[i]) and in_fov[i]:
-            out[c[i] * n_offsets + offset[i]] = 1.0
-
-
-@njit(cache=True, nogil=True)
-def _colour_bins(c, r, n_colours, out):  # pragma: no cover
-    """``out[c] = 1`` for each ray with a goal colour and a finite range."""
+def _colour_bins(c, r, n_colours, per_colour, in_fov, offset, out):  # pragma: no cover
+    """GDC currents of the colours ``c`` per ray (finite range ``r`` only): ``per_colour``
+    1, ``out[c] = 1`` for each colour seen on some ray (``goal.pairing: any``); else
+    ``out[c * per_colour + offset] = 1`` for each ray in the FOV, in the cell of its SBC
+    offset (``ray``; ``per_colour`` = the SBC offsets)."""
     out[:] = 0.0
     for i in range(c.size):
         if 0 <= c[i] < n_colours and np.isfinite(r[i]):
-            out[c[i]] = 1.0
+            if per_colour == 1:
+                out[c[i]] = 1.0
+            elif in_fov[i]:
+                out[c[i] * per_colour + offset[i]] = 1.0

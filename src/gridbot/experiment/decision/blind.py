@@ -91,10 +91,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
         # recalled borders block every direction: back out the way the robot came in,
         # with a drive above the block (it came that way, so the way is open)
         st[S_JAM_ESCAPES] += 1
-        st[S_LED_OUT] = st[S_CAME]
-        st[S_BACK] = (st[S_CAME] + n // 2) % n
-        st[S_BACK_LEFT] = int(p[P_OUTSIDE])
-        st[S_MODE] = ESCAPE
+        _begin_escape(p, st, ESCAPE, st[S_CAME], (st[S_CAME] + n // 2) % n)
     if st[S_MODE] == ESCAPE or st[S_MODE] == REFLEX:
         st[S_BACK_LEFT] -= act[A_LMC]
         if not stalled and st[S_BACK_LEFT] > 0:
@@ -126,9 +123,7 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
                     # the recalled borders block the way back (the coarse recall): the
                     # robot came that way, so it is open; back out with the escape drive
                     st[S_REFLEX_ESCAPES] += 1
-                    st[S_LED_OUT], st[S_BACK] = st[S_D], rev
-                    st[S_BACK_LEFT] = int(p[P_OUTSIDE])
-                    st[S_MODE] = REFLEX
+                    _begin_escape(p, st, REFLEX, st[S_D], rev)
                     drive[rev] = p[P_ESCAPE_DRIVE]
                     return p[P_RECRUIT]
                 st[S_D] = rev
@@ -164,6 +159,16 @@ def blind_rule(p, st, rng, act, sdc, bc, heading, tick, drive, clear,
             return p[P_RECRUIT]
     drive[st[S_D] % n] = DRIVE
     return p[P_RECRUIT]
+
+
+@njit(cache=True, nogil=True)
+def _begin_escape(p, st, mode, led_out, back):  # pragma: no cover
+    """Back out along ``back`` with the escape drive for ``outside_ticks`` forward ticks
+    (``mode``: ESCAPE, blocked all round, or REFLEX, a reflex's way back blocked), then go
+    on not along ``led_out``."""
+    st[S_LED_OUT], st[S_BACK] = led_out, back
+    st[S_BACK_LEFT] = int(p[P_OUTSIDE])
+    st[S_MODE] = mode
 
 
 @njit(cache=True, nogil=True)
