@@ -26,8 +26,9 @@ def test_scan_bins_by_offset_and_band(conn):
 
 
 def test_colour_needs_a_valid_ray(conn):
-    """GDC (colour, SBC offset): the colour of each valid ray in the cell of its offset, the
-    one its SBCs have; with ``goal.pairing: any`` one cell per colour."""
+    """GDC (colour, SBC offset): the colour of the nearest valid ray of each offset, in the
+    cell of that offset, the one its SBCs have (``goal.pairing: nearest``); ``ray``: every
+    valid ray's colour; ``any``: one cell per colour."""
     from dataclasses import replace
 
     from gridbot.connectome import Connectome
@@ -49,6 +50,17 @@ def test_colour_needs_a_valid_ray(conn):
     assert old.colour(colour).tolist() == [0, 0, 1, 1]
     with pytest.raises(ValidationError, match="GoalConfig.pairing"):
         replace(cfg.goal, pairing="near")
+    # two rays of one offset: a wall's corner 0.2 m away, the next ray a goal 2 m beyond
+    off = np.rint(enc.ray_angles_deg)
+    i = int(np.flatnonzero(off[1:] == off[:-1])[0])  # rays i, i + 1 share an offset
+    colour, scan = np.full(64, -1), np.full(64, 3.0)
+    colour[i + 1], scan[i], scan[i + 1] = 1, 0.2, 2.2
+    cell = 1 * n_off + int(sbc_index(0, off[i], conn.config))
+    assert enc.colour_nearest and not enc.colour(colour, scan).any()  # the corner in front
+    v13 = Encoder(Connectome(replace(cfg, goal=replace(cfg.goal, pairing="ray"))))
+    assert np.flatnonzero(v13.colour(colour, scan)).tolist() == [cell]  # report v13 paired
+    scan[i] = 2.5  # the goal now in front of the wall behind it
+    assert np.flatnonzero(enc.colour(colour, scan)).tolist() == [cell]
 
 
 def test_odometry_clips_and_counts(conn):

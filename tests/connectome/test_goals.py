@@ -55,14 +55,14 @@ def test_goal_cells_learn_and_recall(config):
 
 
 def test_a_goal_far_away_is_not_close_because_a_side_wall_is():
-    """The goal is close when its colour and a near border are on the same ray
-    (``goal.pairing: ray``): facing a red patch 2.8 m away along a wall 0.15 m to the side
+    """The goal is close when its colour and a near border are in the same direction
+    (``goal.pairing: nearest``, and ``ray`` of report v13): facing a red patch 2.8 m away along a wall 0.15 m to the side
     (near, at the view's edge) fires no goal_vis; with ``pairing: any`` (report v12) the
     side wall made it fire; facing the patch from 0.2 m fires it in both."""
     from dataclasses import replace
 
     box = Box(0.0, 0.0, 4.0, 2.0, goals=((4.0, 0.0, 4.0, 1.0, 0),))
-    for pairing, far_fires in (("ray", False), ("any", True)):
+    for pairing, far_fires in (("nearest", False), ("ray", False), ("any", True)):
         cfg = Connectome().config
         conn = Connectome(replace(cfg, goal=replace(cfg.goal, pairing=pairing)))
         for pose, want in (((1.2, 0.15, 0.0), far_fires), ((3.8, 0.5, 0.0), True)):

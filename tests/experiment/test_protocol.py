@@ -141,7 +141,7 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     ideal = RunData(tmp_path / "ideal")
     assert "hd_cmp" not in ideal.layers and not ideal.connectome_config.anchoring.on
     assert "veto" in ideal.layers and ideal.brain.conn.n_neurons == 3457 + 4 * 58  # GDC per ray
-    assert saved["connectome"]["goal"]["pairing"] == "ray"
+    assert saved["connectome"]["goal"]["pairing"] == "nearest"
     assert "load" not in ideal.layers and "load" in RunData(tmp_path / "wheel").layers
     assert saved["connectome"]["motor"]["load_threshold"] is None  # auto, resolved: ideal
     wheel_saved = yaml.safe_load((tmp_path / "wheel" / "config.yaml").read_text())

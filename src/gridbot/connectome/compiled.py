@@ -31,8 +31,9 @@ from gridbot.engine.numba_backend import tick_kernel
  BI_LMC, BI_CW, BI_CCW, BI_BC, BI_N_BC, BI_N_NEAR, BI_HDC, BI_N_HDC, BI_GC, BI_N_GC_LAYERS,
  BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
  BI_N_EVENTS, BI_EXHAUSTED, BI_N_BANDS, BI_N_OFFSETS, BI_PC0_TAG,
- BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP, BI_LOAD, BI_N_COLOURS) = range(45)  # fmt: skip
-BI_SIZE = 45
+ BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP, BI_LOAD, BI_N_COLOURS,
+ BI_COLOUR_NEAREST) = range(46)  # fmt: skip
+BI_SIZE = 46
 # float64 parameters and state (``CompiledBrain.bf``)
 (BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
  BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
@@ -64,6 +65,7 @@ class CompiledBrain:
         bi[BI_SBC], bi[BI_N_SBC] = sl["sbc"].start, sl["sbc"].stop - sl["sbc"].start
         bi[BI_GDC], bi[BI_N_GDC] = sl["gdc"].start, sl["gdc"].stop - sl["gdc"].start
         bi[BI_N_COLOURS] = cfg.goal.n_colours  # gdc: N_GDC / N_COLOURS cells per colour
+        bi[BI_COLOUR_NEAREST] = enc.colour_nearest  # an offset holds its nearest ray's colour
         bi[BI_SDC_RACE], bi[BI_SDC] = sl["sdc_race"].start, sl["sdc"].start
         bi[BI_N_SDC] = cfg.step.n_directions
         bi[BI_RELAY0], bi[BI_RELAY1] = sl["relay0"].start, sl["relay1"].start
@@ -207,8 +209,9 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
     _scan_bins(scan, search, bi[BI_N_BANDS], in_fov, offset, bi[BI_N_OFFSETS],
                fb[o : o + bi[BI_N_SBC]])  # fmt: skip
     o, ng, nc = e + bi[BI_GDC], bi[BI_N_GDC], bi[BI_N_COLOURS]
-    # gdc cells per colour: 1 (goal.pairing any) or one per SBC offset (ray)
-    _colour_bins(colour, scan, nc, ng // nc, in_fov, offset, fb[o : o + ng])
+    # gdc cells per colour: 1 (goal.pairing any) or one per SBC offset (nearest, ray)
+    _colour_bins(colour, scan, nc, ng // nc, bi[BI_COLOUR_NEAREST] != 0, in_fov, offset,
+                 fb[o : o + ng])  # fmt: skip
     sense_walls(fb[e:], anchor, scan)  # the wall cells' ports (nothing without anchoring)
     for i in range(bi[BI_N_SDC]):
         fb[e + bi[BI_SDC_RACE] + i] = drive[i] * bf[BF_DRIVE_GAIN]

@@ -81,8 +81,10 @@ class Encoder:
         self.n_sbc = s.n_bands * s.n_offsets
         self.n_offsets = s.n_offsets
         self.n_colours = cfg.goal.n_colours
-        #: gdc cells per colour: one per SBC offset (``goal.pairing: ray``) or one
-        self.gdc_per_colour = self.n_offsets if cfg.goal.pairing == "ray" else 1
+        #: gdc cells per colour: one per SBC offset (``goal.pairing: nearest`` or
+        #: ``ray``) or one (``any``); ``nearest``: an offset holds its nearest ray's colour
+        self.gdc_per_colour = 1 if cfg.goal.pairing == "any" else self.n_offsets
+        self.colour_nearest = cfg.goal.pairing == "nearest"
         self.dt = cfg.dt
         self.delta = cfg.odometry.distance_per_spike
         self.deg_per_spike = 360.0 / cfg.head_direction.n_cells
@@ -113,8 +115,9 @@ class Encoder:
                    self.n_offsets, out)  # fmt: skip
 
     def colour(self, colour: np.ndarray, scan: np.ndarray | None = None) -> np.ndarray:
-        """GDC currents: 1 for each (goal colour, SBC offset) seen on some (valid) ray of
-        that offset (``goal.pairing: any``: for each goal colour seen on some ray)."""
+        """GDC currents: 1 for each (goal colour, SBC offset) that the nearest valid ray of
+        that offset sees (``goal.pairing: nearest``; ``ray``: seen on some valid ray of the
+        offset; ``any``: for each goal colour seen on some ray)."""
         out = np.zeros(self.n_colours * self.gdc_per_colour)
         self.colour_into(colour, scan, out)
         return out
@@ -125,7 +128,7 @@ class Encoder:
         self._check(c, "colour")
         r = self._no_scan if scan is None else np.asarray(scan, dtype=float)
         _colour_bins(c.astype(np.int64, copy=False), r, self.n_colours, self.gdc_per_colour,
-                     self._in_fov, self._offset, out)  # fmt: skip
+                     self.colour_nearest, self._in_fov, self._offset, out)  # fmt: skip
 
     def odometry(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """``(speed currents [FWD, BACK], rot currents [CW, CCW])``, clipped to one spike
@@ -176,15 +179,29 @@ def _scan_bins(r, search, n_bands, in_fov, offset, n_offsets, out):  # pragma: n
 
 
 @njit(cache=True, nogil=True)
-def _colour_bins(c, r, n_colours, per_colour, in_fov, offset, out):  # pragma: no cover
+def _colour_bins(c, r, n_colours, per_colour, nearest, in_fov, offset, out):  # pragma: no cover
     """GDC currents of the colours ``c`` per ray (finite range ``r`` only): ``per_colour``
-    1, ``out[c] = 1`` for each colour seen on some ray (``goal.pairing: any``); else
-    ``out[c * per_colour + offset] = 1`` for each ray in the FOV, in the cell of its SBC
-    offset (``ray``; ``per_colour`` = the SBC offsets)."""
+    1, ``out[c] = 1`` for each colour seen on some ray (``goal.pairing: any``); else, in
+    the cell of a ray's SBC offset (``per_colour`` = the SBC offsets), for the rays in the
+    FOV: with ``nearest``, ``out[c * per_colour + offset] = 1`` for the colour of the
+    offset's nearest ray (a goal colour or none: the surface in front, as a camera pixel
+    shows it); else for each ray's colour (``ray``)."""
     out[:] = 0.0
+    if per_colour == 1 or not nearest:
+        for i in range(c.size):
+            if 0 <= c[i] < n_colours and np.isfinite(r[i]):
+                if per_colour == 1:
+                    out[c[i]] = 1.0
+                elif in_fov[i]:
+                    out[c[i] * per_colour + offset[i]] = 1.0
+        return
+    best = np.full(per_colour, np.inf)  # the nearest range so far, per offset
+    ray = np.full(per_colour, -1)  # and its ray
     for i in range(c.size):
-        if 0 <= c[i] < n_colours and np.isfinite(r[i]):
-            if per_colour == 1:
-                out[c[i]] = 1.0
-            elif in_fov[i]:
-                out[c[i] * per_colour + offset[i]] = 1.0
+        if in_fov[i] and np.isfinite(r[i]) and r[i] < best[offset[i]]:
+            best[offset[i]], ray[offset[i]] = r[i], i
+    for o in range(per_colour):
+        i = ray[o]
+        if i >= 0 and 0 <= c[i] < n_colours:
+            out[c[i] * per_colour + o] = 1.0
+

@@ -1,7 +1,8 @@
 """Goal detection cells (GDC) and goal cells (GoalC).
 
-- ``gdc`` (4 x 59 SBC offsets; ``goal.pairing: any``: 4): input port, 1 while goal colour
-  c is seen on a ray of that SBC offset (``any``: on some ray).
+- ``gdc`` (4 x 59 SBC offsets; ``goal.pairing: any``: 4): input port, 1 while the nearest
+  ray of that SBC offset sees goal colour c (``ray``: some ray of the offset; ``any``: on
+  some ray).
 - ``goal_vis`` (4): ``GDC[c, o] (d0) x SBC_near[o] (d0)``, one tree per near offset: the
   goal colour and a near border on the same ray, the goal close (paper §5: "the sensory
   border information was integrated into GDC outputs to determine whether the goal was
@@ -28,7 +29,7 @@ def add_goal(net: Network, cfg: ConnectomeConfig) -> list[str]:
     dt, g, s = cfg.dt, cfg.goal, cfg.sensory
     n = g.n_colours
     offs = s.offsets_deg
-    if g.pairing == "ray":  # GDC cell (c, o) = c * n_offsets + o: tree o pairs it with SBC o
+    if g.pairing != "any":  # GDC cell (c, o) = c * n_offsets + o: tree o pairs it with SBC o
         net.add(threshold_unit("gdc", n * s.n_offsets, dt, input_port=True))
         a_idx = np.arange(n)[None, :] * s.n_offsets + (offs - s.offset_min)[:, None]
     else:

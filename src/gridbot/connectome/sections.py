@@ -328,24 +328,27 @@ class PlaceConfig(_Section):
 
 
 #: how GoalC's visual input pairs the goal colour with a near border (GoalConfig.pairing)
-GOAL_PAIRINGS = ("ray", "any")
+GOAL_PAIRINGS = ("nearest", "ray", "any")
 
 
 @dataclass(frozen=True)
 class GoalConfig(_Section):
-    """GDC, GoalC. ``pairing``: ``"ray"`` (the default since report v13): the goal is close
-    when its colour and a near border (SBC band 0) are seen on the same ray, so ``gdc`` has
-    one cell per (colour, SBC offset); ``"any"``: the colour on some ray while a border is
-    near on some ray (``gdc`` one cell per colour), which also fired far from the goal
-    along a corridor's side walls (the network before report v13, which run folders
-    written before it restore)."""
+    """GDC, GoalC. ``pairing``: ``"nearest"`` (the default since report v14): the goal is
+    close when its colour and a near border (SBC band 0) are seen in the same SBC offset,
+    the offset holding the colour of its nearest ray (``gdc`` one cell per (colour, SBC
+    offset)); ``"ray"`` (report v13): the same network, an offset holding the colour of
+    any of its rays, so at a wall's corner one ray's near border and the next ray's goal
+    patch 2 m away paired; ``"any"``: the colour on some ray while a border is near on
+    some ray (``gdc`` one cell per colour), which also fired far from the goal along a
+    corridor's side walls (the network before report v13, which run folders written
+    before it restore)."""
 
     n_colours: int = 4
     A: float = 0.25
     wmax: float = 1.0
     tau_pre: float = 0.02
     threshold: float = 0.5
-    pairing: str = "ray"
+    pairing: str = "nearest"
     _checks = (
         ("n_colours", {"low": 1, "integer": True}),
         ("A", PROB),
@@ -358,8 +361,9 @@ class GoalConfig(_Section):
         if self.pairing not in GOAL_PAIRINGS:
             raise ValidationError(
                 f"GoalConfig.pairing: must be one of {list(GOAL_PAIRINGS)} (got "
-                f"{self.pairing!r}); 'ray' pairs the goal colour with a near border on the "
-                "same ray, 'any' with a near border anywhere in view (before report v13)"
+                f"{self.pairing!r}); 'nearest' pairs the goal colour with a near border in "
+                "the same SBC offset, the offset's nearest ray's colour; 'ray' (report v13) "
+                "with any ray's colour; 'any' with a near border anywhere in view (before v13)"
             )
 
 

@@ -34,7 +34,7 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: 12 adds the load cell to the stall reflex (same fields); 13 adds the stall reflexes
 #: that escaped because their way back was blocked (``reflex_escapes``) and the blind
 #: reach not counting samples in contact with a wall (``reach_clear``) per stage
-REPORT_VERSION = 13
+REPORT_VERSION = 14
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event
