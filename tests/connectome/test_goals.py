@@ -56,9 +56,10 @@ def test_goal_cells_learn_and_recall(config):
 
 def test_a_goal_far_away_is_not_close_because_a_side_wall_is():
     """The goal is close when its colour and a near border are in the same direction
-    (``goal.pairing: nearest``, and ``ray`` of report v13): facing a red patch 2.8 m away along a wall 0.15 m to the side
-    (near, at the view's edge) fires no goal_vis; with ``pairing: any`` (report v12) the
-    side wall made it fire; facing the patch from 0.2 m fires it in both."""
+    (``goal.pairing: nearest``, and ``ray`` of report v13): facing a red patch 2.8 m away
+    along a wall 0.15 m to the side (near, at the view's edge) fires no goal_vis; with
+    ``pairing: any`` (report v12) the side wall made it fire; facing the patch from 0.2 m
+    fires it in both."""
     from dataclasses import replace
 
     box = Box(0.0, 0.0, 4.0, 2.0, goals=((4.0, 0.0, 4.0, 1.0, 0),))

@@ -29,12 +29,16 @@ from gridbot.errors import ValidationError
 #: (report v13, ``goal.pairing: ray``: ``gdc`` one cell per colour and SBC offset, 232
 #: cells more); ``goal.pairing: any`` builds the network of before byte for byte
 #: (``PAIRING_ANY_*``, the two digests of report v12). No cell reads the goal cells, so
-#: the rest of the network spikes as before.
-DEFAULT_NETWORK_SHA256 = "e1d28717789b542984204b5bc8a49e19f24430a4c7efcfa1202ac6a50a1a031b"
-WITH_LOAD_CELL_SHA256 = "b88de9672363a8965ce95d53048720aa5f843b418009b4f91d547d4632a55f39"
-PAIRING_ANY_SHA256 = "64b03861a52b291d4769d29135627697057baaaf44292229c399cda177e238b7"
+#: the rest of the network spikes as before. All four changed with the engine's layout
+#: when it gained conjunctions and map memories (three more header slots in ``imeta``,
+#: which moves every table offset, and two more columns per population: e1d287...,
+#: b88de9..., 64b038..., 57cf11... before):
+#: the same network, whose runs give the same reports (docs/performance.md, report v14).
+DEFAULT_NETWORK_SHA256 = "b260c00c4be5234d6689add364e2958e57bcf05a8019ee84b6d4edd5f6f2be3e"
+WITH_LOAD_CELL_SHA256 = "4b88cbae4b2c90a9385b416d17af8489377615dceea3cd36eb10ee8054b418be"
+PAIRING_ANY_SHA256 = "97b2ba1b038c4c0eaa4e4ed09c1a15fef8c9a87ac9224d0820f902fd526aa837"
 PAIRING_ANY_WITH_LOAD_CELL_SHA256 = (
-    "57cf11057321288d3cfccf71735ada6282ec1c986e287a21531f9af5b074c359"
+    "6977d97bd99e1f3e04dc7ac1a7269e63349133602e1f51fdb34f5b66a4d08bd6"
 )
 
 

@@ -90,6 +90,7 @@ class Brain:
         self._anchoring = "wnb" in b.pop_slices  # the wall compass (anchoring.enabled)
         ports += ("wnb",) if self._anchoring else ()
         ports += ("ewd",) if "ewd" in b.pop_slices else ()
+        ports += ("fwp",) if "fwp" in b.pop_slices else ()  # the fine map (fine_map.enabled)
         self._sl = {k: b.pop_slices[k] for k in ("relay0", "relay1", "token", "lmc", "amc", *ports)}
         self._ext = b.ext  # live view of the engine's external currents (input ports)
         start = b.pop_slices["wnb"].start if self._anchoring else 0
@@ -225,6 +226,8 @@ class Brain:
                     out[port] = ext[self._sl[port]]
         if self._i_load >= 0:
             out["load"] = self._load_current(load)
+        if "fwp" in self._sl:
+            out["fwp"] = enc.wall_points(scan)
         return out | {
             "speed": d,
             "rot": rot,
@@ -265,6 +268,8 @@ class Brain:
         enc.colour_into(colour, scan, ext[sl["gdc"]])
         if self._anchoring:
             sense_walls(ext, self.anchor, np.asarray(scan, dtype=float))
+        if "fwp" in sl:
+            enc.wall_points_into(scan, ext[sl["fwp"]])
         np.multiply(dd, st.drive_gain, out=ext[sl["sdc_race"]])
         np.multiply(dd, st.hold_drive, out=ext[sl["sdc"]])
         ext[self._i_relay1] = rec

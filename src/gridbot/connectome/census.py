@@ -36,7 +36,11 @@ def synapse_counts(conn, sim) -> dict:
         (plastic if p.plasticity is not None else fixed)[name] = sim.n_synapses(name)
     trees = {name: int(np.count_nonzero((m.a_index >= 0) & (m.a_weight > 0)))
              for name, m in net.multiplies.items()}  # fmt: skip
+    # conjunctions: the (A, B) pairs with a post; map memories: the map's cells
+    trees |= {name: int(np.count_nonzero(c.table >= 0)) for name, c in net.conjunctions.items()}
+    maps = {name: int(g.shape[0] * g.shape[1]) for name, g in net.maps.items()}
     return {
+        "map_cells": maps,
         "fixed": fixed,
         "plastic": plastic,
         "trees": trees,

@@ -19,7 +19,7 @@ from numba import njit
 
 from gridbot.connectome.anchoring import sense_walls
 from gridbot.connectome.decode import _combine, _phases
-from gridbot.connectome.encode import BAD_FACTOR, _colour_bins, _scan_bins
+from gridbot.connectome.encode import BAD_FACTOR, _colour_bins, _scan_bins, _wall_bins
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
 from gridbot.engine.build import H_EXT, H_HCNT, H_HLST, H_N, H_NPOP, H_R, H_SPK
@@ -32,13 +32,13 @@ from gridbot.engine.numba_backend import tick_kernel
  BI_GC_VX, BI_GC_VY, BI_SPEED_V, BI_ROT_V, BI_TICK, BI_TOKEN_PREV, BI_RECRUITED,
  BI_N_EVENTS, BI_EXHAUSTED, BI_N_BANDS, BI_N_OFFSETS, BI_PC0_TAG,
  BI_PC1_TAG, BI_TOKEN_POP, BI_PC_POP, BI_LOAD, BI_N_COLOURS,
- BI_COLOUR_NEAREST) = range(46)  # fmt: skip
-BI_SIZE = 46
+ BI_COLOUR_NEAREST, BI_FWP, BI_N_FWK) = range(48)  # fmt: skip
+BI_SIZE = 48
 # float64 parameters and state (``CompiledBrain.bf``)
 (BF_DT, BF_DELTA, BF_DEG_SPIKE, BF_DECAY, BF_GAIN_V, BF_GAIN_W, BF_V_MAX, BF_W_MAX,
  BF_DRIVE_GAIN, BF_HOLD_DRIVE, BF_MT_LMC, BF_MT_CW, BF_MT_CCW, BF_TURN_K, BF_UNIQUE,
- BF_CX, BF_CY, BF_BAD, BF_LOAD_GAIN) = range(19)  # fmt: skip
-BF_SIZE = 19
+ BF_CX, BF_CY, BF_BAD, BF_LOAD_GAIN, BF_FWP_CELL, BF_FWP_MIN) = range(21)  # fmt: skip
+BF_SIZE = 21
 # encoder statistics (``CompiledBrain.stats``), as EncoderStats' fields
 ST_TICKS, ST_SPEED_CLIPPED, ST_SPEED_NEGATIVE, ST_OMEGA_CLIPPED = range(4)
 ST_LOST_DISTANCE, ST_LOST_TURN, ST_BAD, ST_LAST_D, ST_LAST_TURN = 4, 5, 6, 7, 8
@@ -66,6 +66,9 @@ class CompiledBrain:
         bi[BI_GDC], bi[BI_N_GDC] = sl["gdc"].start, sl["gdc"].stop - sl["gdc"].start
         bi[BI_N_COLOURS] = cfg.goal.n_colours  # gdc: N_GDC / N_COLOURS cells per colour
         bi[BI_COLOUR_NEAREST] = enc.colour_nearest  # an offset holds its nearest ray's colour
+        # the fine map's wall points (fine_map.enabled; else no port, 0 bins)
+        bi[BI_FWP] = sl["fwp"].start if "fwp" in sl else 0
+        bi[BI_N_FWK] = enc.fwp_bins
         bi[BI_SDC_RACE], bi[BI_SDC] = sl["sdc_race"].start, sl["sdc"].start
         bi[BI_N_SDC] = cfg.step.n_directions
         bi[BI_RELAY0], bi[BI_RELAY1] = sl["relay0"].start, sl["relay1"].start
@@ -103,6 +106,7 @@ class CompiledBrain:
         self.gc_sides = np.asarray(conn.n_sides, np.int64)
         self.stats = np.zeros(ST_SIZE)
         bf[BF_BAD], bf[BF_LOAD_GAIN] = BAD_FACTOR, brain._load_gain
+        bf[BF_FWP_CELL], bf[BF_FWP_MIN] = enc.fwp_cell, enc._edges[0]
         self.types = np.zeros(cfg.place.pool, np.int64)
         self.events = np.zeros((cfg.place.pool + 1, 3), np.int64)
         self.drive = np.zeros(cfg.step.n_directions)
@@ -213,6 +217,11 @@ def encode(fb, bi, bf, search, in_fov, offset, stats, drive, scan, colour, odo_v
     _colour_bins(colour, scan, nc, ng // nc, bi[BI_COLOUR_NEAREST] != 0, in_fov, offset,
                  fb[o : o + ng])  # fmt: skip
     sense_walls(fb[e:], anchor, scan)  # the wall cells' ports (nothing without anchoring)
+    nk = bi[BI_N_FWK]
+    if nk > 0:  # the fine map's wall points
+        o = e + bi[BI_FWP]
+        _wall_bins(scan, bf[BF_FWP_MIN], bf[BF_FWP_CELL], nk, in_fov, offset,
+                   fb[o : o + bi[BI_N_OFFSETS] * nk])  # fmt: skip
     for i in range(bi[BI_N_SDC]):
         fb[e + bi[BI_SDC_RACE] + i] = drive[i] * bf[BF_DRIVE_GAIN]
         fb[e + bi[BI_SDC] + i] = drive[i] * bf[BF_HOLD_DRIVE]

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from gridbot.connectome.anchoring_config import AnchoringConfig
+from gridbot.connectome.fine_map_config import FineMapConfig
 from gridbot.connectome.sections import (
     BorderConfig,
     GoalConfig,
@@ -40,6 +41,7 @@ _SECTIONS: dict[str, type] = {
     "step": StepConfig,
     "motor": MotorConfig,
     "anchoring": AnchoringConfig,
+    "fine_map": FineMapConfig,
 }
 
 
@@ -61,6 +63,7 @@ class ConnectomeConfig:
     step: StepConfig = field(default_factory=StepConfig)
     motor: MotorConfig = field(default_factory=MotorConfig)
     anchoring: AnchoringConfig = field(default_factory=AnchoringConfig)
+    fine_map: FineMapConfig = field(default_factory=FineMapConfig)
 
     @property
     def dt(self) -> float:

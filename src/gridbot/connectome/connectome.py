@@ -14,6 +14,7 @@ import numpy as np
 
 from gridbot.connectome.anchoring import add_anchoring
 from gridbot.connectome.config import ConnectomeConfig
+from gridbot.connectome.fine_map import add_fine_map
 from gridbot.connectome.goal import add_goal
 from gridbot.connectome.grid import add_grid, disc_offsets, gc_names
 from gridbot.connectome.head_direction import add_head_direction, add_odometry
@@ -75,6 +76,9 @@ class Connectome:
         anchoring = tuple(add_anchoring(net, cfg))
         if anchoring:  # a departure from the paper: on with a real robot's odometry
             layers.append(Layer("anchoring", anchoring, "wall compass (not in the paper)"))
+        fine = tuple(add_fine_map(net, cfg))
+        if fine:  # a departure from the paper: off by default
+            layers.append(Layer("fine_map", fine, "fine recalled map (not in the paper)"))
         self.network = net
         self.layers: dict[str, Layer] = {lay.name: lay for lay in layers}
         # ---- index maps

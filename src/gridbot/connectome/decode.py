@@ -252,8 +252,34 @@ def _recall(conn: Connectome, sim: Simulator, positions, projections) -> list[np
 
 
 def bc_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
-    """``(k, n_bc)``: which BC fire from PC input alone (vision off) at ``positions``."""
+    """``(k, n_bc)``: which BC fire vision off at ``positions``: from PC input alone, or
+    with ``fine_map.enabled`` from the fine map alone (which then holds that recall off)."""
+    if conn.config.fine_map.enabled:
+        return fine_bc_recall(conn, sim, positions)
     return _recall(conn, sim, positions, [("pc_bc", conn.config.border.threshold)])[0]
+
+
+def fine_bc_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
+    """``(k, n_bc)``: the BCs the fine map (``fine_map``) makes fire at ``positions`` with
+    vision off: the held cells of the read window round each point's map cell, pooled by
+    direction (``fine_map.read_sectors``)."""
+    from gridbot.connectome import fine_map as fm
+
+    cfg = conn.config
+    g = sim.built.map_block("fine_map")
+    n = g.shape[0]
+    members, J = fm.read_sectors(cfg)
+    cells = fm.position_cells(cfg, np.atleast_2d(np.asarray(positions, float)))
+    o = np.arange(-J, J + 1)
+    out = np.zeros((cells.shape[0], members.shape[1]), bool)
+    held = g >= cfg.fine_map.recall
+    for lo in range(0, cells.shape[0], 4096):  # chunks of points (analysis, not per tick)
+        c = cells[lo : lo + 4096]
+        gx = (c[:, :1] + o[None, :]) % n  # (k, w)
+        gy = (c[:, 1:] + o[None, :]) % n
+        win = held[gx[:, :, None], gy[:, None, :]].reshape(c.shape[0], -1)  # x-major
+        out[lo : lo + 4096] = (win.astype(float) @ members) > 0
+    return out
 
 
 def goal_recall(conn: Connectome, sim: Simulator, positions: np.ndarray) -> np.ndarray:
@@ -268,6 +294,8 @@ def recall(
     cfg = conn.config
     projections = [("pc_bc", cfg.border.threshold), ("pc_goalc", cfg.goal.threshold)]
     bc, goal = _recall(conn, sim, positions, projections)
+    if cfg.fine_map.enabled:
+        bc = fine_bc_recall(conn, sim, positions)
     return bc, goal
 
 

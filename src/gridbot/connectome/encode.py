@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
+from gridbot.connectome.fine_map import wall_point_bins
 from gridbot.errors import ValidationError
 
 if TYPE_CHECKING:
@@ -85,6 +86,10 @@ class Encoder:
         #: ``ray``) or one (``any``); ``nearest``: an offset holds its nearest ray's colour
         self.gdc_per_colour = 1 if cfg.goal.pairing == "any" else self.n_offsets
         self.colour_nearest = cfg.goal.pairing == "nearest"
+        #: the fine map's wall-point port (``fine_map.enabled``): range bins per offset
+        #: (0: no port) of ``fwp_cell`` metres, from the first band edge
+        self.fwp_bins = wall_point_bins(cfg) if cfg.fine_map.enabled else 0
+        self.fwp_cell = cfg.fine_map.cell_m
         self.dt = cfg.dt
         self.delta = cfg.odometry.distance_per_spike
         self.deg_per_spike = 360.0 / cfg.head_direction.n_cells
@@ -129,6 +134,20 @@ class Encoder:
         r = self._no_scan if scan is None else np.asarray(scan, dtype=float)
         _colour_bins(c.astype(np.int64, copy=False), r, self.n_colours, self.gdc_per_colour,
                      self.colour_nearest, self._in_fov, self._offset, out)  # fmt: skip
+
+    def wall_points(self, scan: np.ndarray) -> np.ndarray:
+        """``fwp`` currents (``fine_map.enabled``): 1 for every (SBC offset, range bin of
+        ``fine_map.cell_m``) holding a scan point nearer than ``fine_map.teach_range_m``."""
+        out = np.zeros(self.n_offsets * self.fwp_bins)
+        self.wall_points_into(scan, out)
+        return out
+
+    def wall_points_into(self, scan: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`wall_points` written into ``out`` (zeroed first)."""
+        r = np.asarray(scan, dtype=float)
+        self._check(r, "scan")
+        _wall_bins(r, self._edges[0], self.fwp_cell, self.fwp_bins, self._in_fov,
+                   self._offset, out)  # fmt: skip
 
     def odometry(self, v: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """``(speed currents [FWD, BACK], rot currents [CW, CCW])``, clipped to one spike
@@ -205,3 +224,18 @@ def _colour_bins(c, r, n_colours, per_colour, nearest, in_fov, offset, out):  # 
         if i >= 0 and 0 <= c[i] < n_colours:
             out[c[i] * per_colour + o] = 1.0
 
+
+@njit(cache=True, nogil=True)
+def _wall_bins(r, r_min, cell, n_k, in_fov, offset, out):  # pragma: no cover
+    """``out[offset * n_k + floor(r / cell)] = 1`` for every ray in the FOV with a finite
+    range from ``r_min`` (the first band edge) to below ``n_k`` cells (the fine map's
+    wall points); nothing with ``n_k`` 0."""
+    out[:] = 0.0
+    if n_k == 0:
+        return
+    for i in range(r.size):
+        x = r[i]
+        if np.isfinite(x) and in_fov[i] and x >= r_min:
+            k = int(x / cell)
+            if k < n_k:
+                out[offset[i] * n_k + k] = 1.0

@@ -37,6 +37,11 @@ def edges(network) -> list[tuple[str, str, str, str]]:
         kind = "multiply" if m.sign == "exc" else "inh"
         out.append((m.a_pre, m.post, kind, m.name))
         out.append((m.b_pre, m.post, kind, m.name))
+    for c in network.conjunctions.values():
+        out += [(c.a_pre, c.post, "multiply", c.name), (c.b_pre, c.post, "multiply", c.name)]
+    for g in network.maps.values():  # the map: taught by teach, read at the position
+        out += [(g.x_pre, g.post, "multiply", g.name), (g.y_pre, g.post, "multiply", g.name),
+                (g.teach, g.post, "stdp", g.name)]  # fmt: skip
     return out
 
 

@@ -13,7 +13,16 @@ from gridbot._lazy import attach
 
 # eager: ``build`` is also the name of a submodule, which a lazy name cannot shadow
 from gridbot.engine.build import Built, build
-from gridbot.engine.description import STDP, Multiply, Network, Population, Probe, Projection
+from gridbot.engine.description import (
+    STDP,
+    Conjunction,
+    MapMemory,
+    Multiply,
+    Network,
+    Population,
+    Probe,
+    Projection,
+)
 
 _LAZY = {
     "SimState": "gridbot.engine.simulator",
@@ -24,6 +33,8 @@ _LAZY = {
 __all__ = [
     "STDP",
     "Built",
+    "Conjunction",
+    "MapMemory",
     "Multiply",
     "Network",
     "Population",

@@ -86,6 +86,11 @@ def check_translatable(sim) -> None:
         if stdp is not None and (stdp.decay > 0 or stdp.gate is not None):
             raise BuildError(f"Projection {q.name!r}: STDP decay or gate is not translated "
                              f"to Brian2; use decay=0, gate=None")  # fmt: skip
+    for kind, table in (("Conjunction", net.conjunctions), ("MapMemory", net.maps)):
+        for name in table:
+            raise BuildError(f"{kind} {name!r} is not translated to Brian2 (its sparse "
+                             f"products have no Brian2 form here); check it against the "
+                             f"numpy backend (tests/engine/test_map_memory.py)")  # fmt: skip
     for c in sim.built.channels:
         if c.delay > 1:
             raise BuildError(f"a trace of {c.pre!r} has delay {c.delay}; the Brian2 "

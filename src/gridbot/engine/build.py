@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gridbot.engine.description import Multiply, Network, Projection
+from gridbot.engine.description import Conjunction, MapMemory, Multiply, Network, Projection
 from gridbot.engine.order import topological_order
 
 # ---- imeta header slots ------------------------------------------------------------------
@@ -37,12 +37,14 @@ H_SPK, H_HIST, H_EXISTS, H_ALLOWED = 11, 12, 13, 14
 H_POP, H_CH, H_DEL, H_IN, H_PROJ, H_MULT, H_PL, H_ZCH, H_STL = 15, 16, 17, 18, 19, 20, 21, 22, 23
 H_FPOP, H_FCH, H_FPL, H_ISCR, H_NZC, H_NZL = 24, 25, 26, 27, 28, 29
 H_HCNT, H_HLST, H_MSCR, H_REACH, H_AWAKE = 30, 31, 32, 33, 34
-HEADER = 35
+H_CONJ, H_MAP, H_NMAP = 35, 36, 37
+HEADER = 38
 # per-row widths of the int tables
-POP_W = 14  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1,
-#            can rest (no port, bias or noise, threshold > 0: see can_rest), input port
+POP_W = 16  # off, size, subtract, leak, refractory, has_noise, in0, in1, zch0, zch1, st0, st1,
+#            can rest (no port, bias or noise, threshold > 0: see can_rest), input port,
+#            sparse (see is_sparse), busy list offset (ibuf, absolute: count, then size slots)
 CH_W = 5  # pre neuron offset, size, delay, x offset (absolute in fbuf), pre population index
-IN_W = 3  # kind (0 projection, 1 multiply), sign (+1 / -1), id
+IN_W = 3  # kind (0 projection, 1 multiply, 2 conjunction, 3 map read), sign (+1 / -1), id
 PROJ_W = 5  # channel, w offset (abs), n_pre, n_post, post offset
 MULT_W = 15  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta), aw, bw
 #             (fmeta), n_runs (0: visit every tree), bptr off (imeta, n_runs * (n_b + 1)
@@ -53,6 +55,12 @@ MULT_W = 15  # ch_a, ch_b, m, n_post, post offset, ag off (imeta), bg off (imeta
 PL_W = 9  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offset (rel),
 #          gate neuron offset, gate size (0: no gate, 1: one gate neuron, n_post: one per
 #          post), projection index (its reach slot)
+CONJ_W = 8  # ch_a, ch_b, n_a, n_b, n_post, post offset, table off (imeta, n_b * n_a post
+#            indices, -1: none), weight off (fmeta)
+MAP_W = 17  # ch_x, ch_y, nx, ny, wx, wy, map offset (abs in fbuf, nx * ny, in W), post
+#            offset, teach neuron offset, teach population index, fmeta off (weight, A, wmax),
+#            teach window twx, twy, gate neuron offset (-1: none), pool: row pointers
+#            (imeta, wx * wy + 1; -1: no pool), posts (imeta), weights (fmeta)
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
 FPOP_W, FPL_W = 4, 3
 F_FLOOR = 0  # fmeta[0] = trace floor
@@ -111,6 +119,8 @@ class Built:
     imeta: np.ndarray
     fmeta: np.ndarray
     views: dict[str, np.ndarray] = field(default_factory=dict)
+    #: map memory -> offset of its map in ``W`` (``nx * ny`` weights, x-major)
+    map_starts: dict[str, int] = field(default_factory=dict)
 
     @property
     def n_neurons(self) -> int:
@@ -155,6 +165,15 @@ class Built:
             reach[q] = cols[-1] + 1 if cols.size else 0
         v, refr, spk, cur = self.views["v"], self.views["refr"], self.views["spiked"], self.I
         rests = self.imeta[self.imeta[H_POP] + 12 :: POP_W][: len(self.order)]
+        sparse = self.imeta[self.imeta[H_POP] + 14 :: POP_W][: len(self.order)]
+        busy_at = self.imeta[self.imeta[H_POP] + 15 :: POP_W][: len(self.order)]
+        for p, name in enumerate(self.order):
+            if sparse[p]:  # its busy list: every neuron not at rest, ascending
+                sl = self.pop_slices[name]
+                busy = np.flatnonzero((v[sl] != 0) | (refr[sl] != 0) | spk[sl] | (cur[sl] != 0))
+                o = int(busy_at[p])
+                self.ibuf[o] = busy.size
+                self.ibuf[o + 1 : o + 1 + busy.size] = busy
         for p, name in enumerate(self.order):
             sl = self.pop_slices[name]
             if not rests[p]:
@@ -168,6 +187,12 @@ class Built:
         p = self.projections[name]
         n = p.shape[0] * p.shape[1]
         return self.views["W"][p.w_start : p.w_start + n].reshape(p.shape)
+
+    def map_block(self, name: str) -> np.ndarray:
+        """The live ``(nx, ny)`` map of map memory ``name`` (a view into ``W``)."""
+        shape = self.network.maps[name].shape
+        o = self.map_starts[name]
+        return self.views["W"][o : o + shape[0] * shape[1]].reshape(shape)
 
     def mask_block(self, name: str, which: str = "exists") -> np.ndarray:
         p = self.projections[name]
@@ -269,6 +294,14 @@ def build(network: Network) -> Built:
         cb = channel(m.b_pre, m.b_tau, m.b_delay)
         mult_info[m.name] = MultiplyInfo(m.name, m.post, ca, cb, m.n_trees,
                                          1 if m.sign == "exc" else -1)  # fmt: skip
+    conj_ch = {c.name: (channel(c.a_pre, 0.0, 0), channel(c.b_pre, 0.0, 0))
+               for c in net.conjunctions.values()}  # fmt: skip
+    map_ch = {g.name: (channel(g.x_pre, 0.0, 0), channel(g.y_pre, 0.0, 0))
+              for g in net.maps.values()}  # fmt: skip
+    map_starts = {}
+    for g in net.maps.values():  # the maps' weights follow the projections' in W, all 0
+        map_starts[g.name] = walloc.take(g.shape[0] * g.shape[1])
+        w_init.append(np.zeros(g.shape[0] * g.shape[1]))
 
     # ---- state buffers
     N, X, WN, E = n, xalloc.n, walloc.n, malloc.n
@@ -285,6 +318,8 @@ def build(network: Network) -> Built:
     o_refr, o_iscr, o_nzc, o_nzl = il.take(N), il.take(max_post), il.take(n_ch), il.take(X)
     o_hcnt, o_hlst, o_mscr = il.take(R * P), il.take(R * N), il.take(max_post)
     o_reach, o_awake = il.take(len(proj_info)), il.take(P)
+    sparse = {k: is_sparse(net, k) for k in order}
+    o_busy = {k: il.take(pops[k].size + 1) for k in order if sparse[k]}
     ibuf = np.zeros(il.n, np.int64)
     bl = _Alloc()
     o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
@@ -326,6 +361,12 @@ def build(network: Network) -> Built:
         for m in net.multiplies.values():
             if m.post == name:
                 in_rows.append((1, mult_info[m.name].sign, list(mult_info).index(m.name)))
+        for q, c in enumerate(net.conjunctions.values()):
+            if c.post == name:
+                in_rows.append((2, 1 if c.sign == "exc" else -1, q))
+        for q, g in enumerate(net.maps.values()):
+            if g.post == name:
+                in_rows.append((3, 1 if g.sign == "exc" else -1, q))
         z0 = len(zch_rows)
         zch_rows += [i for i, c in enumerate(channels) if c.pre == name and c.delay == 0]
         s0 = len(stl_rows)
@@ -333,7 +374,7 @@ def build(network: Network) -> Built:
         pop_rows.append((pop_off[name], pop.size, pop.reset == "subtract", pop.leak,
                          pop.refractory, pop.noise_std > 0, i0, len(in_rows), z0,
                          len(zch_rows), s0, len(stl_rows), can_rest(pop),
-                         pop.input_port))  # fmt: skip
+                         pop.input_port, sparse[name], o_busy.get(name, 0)))  # fmt: skip
         fpop_rows.append((dt / pop.tau_m, pop.r, pop.threshold, pop.bias))
     head[H_POP] = iput(pop_rows)
     head[H_CH] = iput(
@@ -365,6 +406,31 @@ def build(network: Network) -> Built:
                           fput(m.b_weight), n_runs, iput(bptr), single, iput(aptr),
                           iput(apost), iput(amax)))  # fmt: skip
     head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
+    conj_rows = []
+    for c in net.conjunctions.values():
+        ca, cb = conj_ch[c.name]
+        conj_rows.append((ca, cb, pops[c.a_pre].size, pops[c.b_pre].size, pops[c.post].size,
+                          pop_off[c.post], iput(c.table), fput([c.weight])))  # fmt: skip
+    head[H_CONJ] = iput(conj_rows) if conj_rows else ipos[0]
+
+    def _pool_rows(g: MapMemory) -> tuple[int, int, int]:
+        """The pool as rows of (post, weight) per window cell: (row pointers, posts,
+        weights) offsets, or (-1, 0, 0)."""
+        if g.pool is None:
+            return -1, 0, 0
+        o, i = np.nonzero(g.pool)  # row-major: window cells ascending, posts ascending
+        ptr = np.searchsorted(o, np.arange(g.pool.shape[0] + 1))
+        return iput(ptr), iput(i if i.size else [0]), fput(g.pool[o, i] if i.size else [0.0])
+
+    map_rows = []
+    for g in net.maps.values():
+        cx, cy = map_ch[g.name]
+        map_rows.append((cx, cy, *g.shape, *g.window, o_w + map_starts[g.name], pop_off[g.post],
+                         pop_off[g.teach], order.index(g.teach),
+                         fput([g.weight, g.A, g.wmax]), *g.teach_window,
+                         pop_off[g.gate] if g.gate is not None else -1,
+                         *_pool_rows(g)))  # fmt: skip
+    head[H_MAP] = iput(map_rows) if map_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:
         p, stdp = proj_info[name], net.projections[name].plasticity
@@ -391,6 +457,7 @@ def build(network: Network) -> Built:
     head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, o_iscr
     head[[H_NZC, H_NZL, H_HCNT, H_HLST, H_MSCR]] = o_nzc, o_nzl, o_hcnt, o_hlst, o_mscr
     head[[H_REACH, H_AWAKE]] = o_reach, o_awake
+    head[H_NMAP] = len(map_rows)
     imeta = np.concatenate([head, *itabs]) if itabs else head
     fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
 
@@ -414,9 +481,28 @@ def build(network: Network) -> Built:
         "awake": ibuf[o_awake : o_awake + P],
     }
     built = Built(net, order, pop_slices, channels, proj_info, mult_info,
-                  fbuf, ibuf, bbuf, imeta, fmeta, views)  # fmt: skip
+                  fbuf, ibuf, bbuf, imeta, fmeta, views, map_starts)  # fmt: skip
     built.refresh_bounds()
     return built
+
+
+def is_sparse(net: Network, name: str) -> bool:
+    """Whether the numba kernel updates population ``name`` at the cost of its busy
+    neurons: a memoryless unit (leak, ``tau_m == dt``, reset to zero, no refractoriness)
+    that can rest (:func:`can_rest`) and whose every input is an excitatory
+    :class:`Conjunction` (so the posts it drives are listed by its active pairs), with no
+    plastic projection into it. Its busy list (the neurons with ``v``, ``I`` or a spike
+    not at rest) replaces the awake bound. Exact: a neuron at rest with no input stays
+    at rest (docs/engine.md)."""
+    pop = net.populations[name]
+    if not (can_rest(pop) and pop.leak and pop.tau_m == net.dt and pop.reset == "zero"
+            and pop.refractory == 0):  # fmt: skip
+        return False
+    into = [c for c in net.conjunctions.values() if c.post == name]
+    others = [p for p in net.projections.values() if p.post == name]
+    others += [m for m in net.multiplies.values() if m.post == name]
+    others += [g for g in net.maps.values() if g.post == name]
+    return bool(into) and not others and all(c.sign == "exc" for c in into)
 
 
 def can_rest(pop) -> bool:
@@ -427,9 +513,9 @@ def can_rest(pop) -> bool:
             and pop.threshold > 0.0)  # fmt: skip
 
 
-def incoming(built: Built, post: str) -> list[Projection | Multiply]:
-    """The projections and multiplies into ``post`` in the order their currents are added."""
+def incoming(built: Built, post: str) -> list[Projection | Multiply | Conjunction | MapMemory]:
+    """The projections, multiplies, conjunctions and map reads into ``post`` in the order
+    their currents are added."""
     net = built.network
-    return [p for p in net.projections.values() if p.post == post] + [
-        m for m in net.multiplies.values() if m.post == post
-    ]
+    tables = (net.projections, net.multiplies, net.conjunctions, net.maps)
+    return [item for t in tables for item in t.values() if item.post == post]

@@ -32,6 +32,9 @@ from gridbot.engine.checks import (
     frozen_array,
     weights_array,
 )
+
+# the sparse items (defined apart, re-exported here with the other descriptions)
+from gridbot.engine.maps import Conjunction, MapMemory
 from gridbot.errors import ConfigTypeError, ValidationError, suggest
 
 Reset = Literal["zero", "subtract"]
@@ -275,6 +278,8 @@ class Network:
     populations: dict[str, Population] = field(default_factory=dict)
     projections: dict[str, Projection] = field(default_factory=dict)
     multiplies: dict[str, Multiply] = field(default_factory=dict)
+    conjunctions: dict[str, Conjunction] = field(default_factory=dict)
+    maps: dict[str, MapMemory] = field(default_factory=dict)
     probes: dict[str, Probe] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -323,6 +328,35 @@ class Network:
                         f"for {pre.name!r} of size {pre.size}"
                     )
             self.multiplies[obj.name] = obj
+        elif isinstance(obj, Conjunction):
+            self._check_unique(obj.name)
+            post = self._pop(obj, "post", obj.post)
+            a_pre, b_pre = self._pop(obj, "a_pre", obj.a_pre), self._pop(obj, "b_pre", obj.b_pre)
+            if obj.table.shape != (b_pre.size, a_pre.size):
+                raise ValidationError(
+                    f"Conjunction {obj.name!r}: table shape {obj.table.shape} must be "
+                    f"(b_pre {b_pre.name!r} {b_pre.size}, a_pre {a_pre.name!r} {a_pre.size})"
+                )
+            bad = (obj.table < -1) | (obj.table >= post.size)
+            if np.any(bad):
+                raise ValidationError(
+                    f"Conjunction {obj.name!r}: table value {int(obj.table[bad][0])} is out "
+                    f"of range for post {post.name!r} of size {post.size} (-1: none)"
+                )
+            self.conjunctions[obj.name] = obj
+        elif isinstance(obj, MapMemory):
+            self._check_unique(obj.name)
+            sizes = [("x_pre", obj.shape[0]), ("y_pre", obj.shape[1]), ("post", obj.size),
+                     ("teach", obj.teach_size)] + ([("gate", 1)] if obj.gate else [])  # fmt: skip
+            for fld, want in sizes:
+                pop = self._pop(obj, fld, getattr(obj, fld))
+                if pop.size != want:
+                    raise ValidationError(
+                        f"MapMemory {obj.name!r}: {fld} {pop.name!r} has {pop.size} neurons; "
+                        f"it needs {want} (shape {obj.shape}, window {obj.window}, "
+                        f"teach_window {obj.teach_window})"
+                    )
+            self.maps[obj.name] = obj
         elif isinstance(obj, Probe):
             if obj.name in self.probes:
                 raise ValidationError(f"Probe {obj.name!r}: a probe of that name already exists")
@@ -330,7 +364,8 @@ class Network:
             self.probes[obj.name] = obj
         else:
             raise ConfigTypeError(
-                f"Network.add: expected a Population, Projection, Multiply or Probe "
+                f"Network.add: expected a Population, Projection, Multiply, Conjunction, "
+                f"MapMemory or Probe "
                 f"(got {type(obj).__name__})"
             )
         return obj
@@ -340,6 +375,8 @@ class Network:
             ("population", self.populations),
             ("projection", self.projections),
             ("multiply", self.multiplies),
+            ("conjunction", self.conjunctions),
+            ("map memory", self.maps),
         ):
             if name in table:
                 raise ValidationError(f"name {name!r} is already used by a {kind}; pick another")

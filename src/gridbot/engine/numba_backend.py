@@ -13,12 +13,14 @@ from numba import njit
 
 from gridbot.engine.build import (
     CH_W,
+    CONJ_W,
     FPL_W,
     FPOP_W,
     H_ALLOWED,
     H_AWAKE,
     H_C,
     H_CH,
+    H_CONJ,
     H_DEL,
     H_EXISTS,
     H_EXT,
@@ -31,10 +33,12 @@ from gridbot.engine.build import (
     H_I,
     H_IN,
     H_ISCR,
+    H_MAP,
     H_MSCR,
     H_MULT,
     H_N,
     H_NDEL,
+    H_NMAP,
     H_NOISE,
     H_NPL,
     H_NPOP,
@@ -50,12 +54,20 @@ from gridbot.engine.build import (
     H_X,
     H_ZCH,
     IN_W,
+    MAP_W,
     MULT_W,
     PL_W,
     POP_W,
     PROJ_W,
     Built,
 )  # fmt: skip
+from gridbot.engine.numba_maps import (
+    _conjunction,
+    _map_pool,
+    _map_read,
+    _map_write,
+    _sparse_update,
+)
 from gridbot.engine.numba_ops import (
     _lif,
     _multiply,
@@ -131,8 +143,33 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         frow = im[H_FPOP] + p * FPOP_W
         k, r, thr, bias = fm[frow], fm[frow + 1], fm[frow + 2], fm[frow + 3]
         rests = im[row + 12]
-        hi = _awake(ib, im, o_awake + p, row, o_nzc, o_nzl, o_x, o_reach, size) if rests else size
         ci = o_i + off
+        if im[row + 14]:  # sparse: at the cost of its busy neurons (build.is_sparse)
+            spl = o_hlst + now * N + off
+            hb = o_hist + now * N + off
+            for u in range(ib[o_hcnt + now * P + p]):
+                bb[hb + ib[spl + u]] = False
+            n_spk = _sparse_update(fb, ib, bb, im, fm, H_CONJ, H_IN, CONJ_W, H_CH, CH_W,
+                                   im[row + 6], im[row + 7], im[row + 15], ci, off,
+                                   o_spk + off, o_c, o_iscr, spl, k, r, thr, o_nzc, o_nzl,
+                                   o_x)  # fmt: skip
+            ib[o_hcnt + now * P + p] = n_spk
+            for u in range(n_spk):
+                bb[hb + ib[spl + u]] = True
+            for z in range(im[row + 8], im[row + 9]):  # its zero-delay channels
+                ch = im[im[H_ZCH] + z]
+                xoff = im[im[H_CH] + ch * CH_W + 3]
+                lo = o_nzl + xoff - o_x
+                ib[o_nzc + ch] = _trace_update(fb[xoff : xoff + size], fm[im[H_FCH] + ch],
+                                               floor, ib[lo : lo + size], ib[o_nzc + ch],
+                                               ib[spl : spl + size], n_spk,
+                                               ib[o_mscr : o_mscr + size])  # fmt: skip
+            continue
+        hi = (
+            _awake(ib, bb, im, o_awake + p, row, o_nzc, o_nzl, o_x, o_reach, size)
+            if rests
+            else size
+        )
         cur = fb[ci : ci + hi]
         if im[row + 13]:  # I = 0 + ext (+ bias) (+ noise), the numpy order
             ext = fb[o_ext + off : o_ext + off + hi]
@@ -161,6 +198,11 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 any_nz = width > 0 and _project(fb[o_c : o_c + size], fb[xoff : xoff + npre],
                                                 fb[woff : woff + npre * size], size, width,
                                                 ib[lo : lo + npre], ib[o_nzc + ch])  # fmt: skip
+            elif kind == 2:
+                any_nz = _conj_term(fb, ib, im, fm, o_c, o_nzc, o_nzl, o_x, idx, size)
+            elif kind == 3:
+                any_nz = _map_term(fb, ib, bb, im, fm, o_c, o_nzc, o_nzl, o_x, o_spk, idx,
+                                   size)  # fmt: skip
             else:
                 mrow = im[H_MULT] + idx * MULT_W
                 ca, cb, m = im[mrow], im[mrow + 1], im[mrow + 2]
@@ -220,6 +262,15 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 _stdp(fb, ib, bb, woff, o_ex + moff, o_al + moff, xoff, o_nzl + xoff - o_x,
                       ib[o_nzc + sch], spl, n_spk, o_spk + goff, gsize, o_iscr, A, wmax,
                       size, rslot)  # fmt: skip
+    # (2b) the map memories' writes: this tick's teach spikes at this tick's position
+    for q in range(im[H_NMAP]):
+        g = im[H_MAP] + q * MAP_W
+        lx = o_nzl + im[im[H_CH] + im[g] * CH_W + 3] - o_x
+        ly = o_nzl + im[im[H_CH] + im[g + 1] * CH_W + 3] - o_x
+        fo = im[g + 10]
+        _map_write(fb, ib, im[g + 6], im[g + 2], im[g + 3], im[g + 11], im[g + 12], lx,
+                   ib[o_nzc + im[g]], ly, ib[o_nzc + im[g + 1]], o_hlst + now * N + im[g + 8],
+                   ib[o_hcnt + now * P + im[g + 9]], fm[fo + 1], fm[fo + 2])  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
         f = fm[im[H_FPL] + q * FPL_W + 2]
@@ -234,7 +285,7 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _awake(ib, im, slot, row, o_nzc, o_nzl, o_x, o_reach, size):  # pragma: no cover
+def _awake(ib, bb, im, slot, row, o_nzc, o_nzl, o_x, o_reach, size):  # pragma: no cover
     """How many of a resting population's neurons to update this tick (see tick_kernel)."""
     hi = ib[slot]
     for q in range(im[row + 6], im[row + 7]):
@@ -247,6 +298,17 @@ def _awake(ib, im, slot, row, o_nzc, o_nzl, o_x, o_reach, size):  # pragma: no c
             if ib[o_nzc + im[prow]] > 0:
                 hi = max(hi, ib[o_reach + idx])
             continue
+        if kind == 2:  # a conjunction: any post, when both codes are active
+            crow = im[H_CONJ] + idx * CONJ_W
+            if ib[o_nzc + im[crow]] > 0 and ib[o_nzc + im[crow + 1]] > 0:
+                return size
+            continue
+        if kind == 3:  # a map read: the whole window, when the position is active
+            grow = im[H_MAP] + idx * MAP_W
+            shut = im[grow + 13] >= 0 and bb[im[H_SPK] + im[grow + 13]]
+            if not shut and ib[o_nzc + im[grow]] > 0 and ib[o_nzc + im[grow + 1]] > 0:
+                return size
+            continue
         mrow = im[H_MULT] + idx * MULT_W
         if ib[o_nzc + im[mrow + 1]] == 0:  # no B neuron active: no current
             continue
@@ -258,6 +320,36 @@ def _awake(ib, im, slot, row, o_nzc, o_nzl, o_x, o_reach, size):  # pragma: no c
         for u in range(ib[o_nzc + ca]):
             hi = max(hi, im[amax + ib[lst + u]])
     return min(hi, size)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _conj_term(fb, ib, im, fm, o_c, o_nzc, o_nzl, o_x, idx, size):  # pragma: no cover
+    """Conjunction ``idx``'s current into ``c`` (``numba_ops._conjunction``)."""
+    crow = im[H_CONJ] + idx * CONJ_W
+    ca, cb = im[crow], im[crow + 1]
+    xa, xb = im[im[H_CH] + ca * CH_W + 3], im[im[H_CH] + cb * CH_W + 3]
+    return _conjunction(fb, ib, im, o_c, size, xa, o_nzl + xa - o_x, ib[o_nzc + ca], xb,
+                        o_nzl + xb - o_x, ib[o_nzc + cb], im[crow + 6], im[crow + 2],
+                        fm[im[crow + 7]])  # fmt: skip
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _map_term(fb, ib, bb, im, fm, o_c, o_nzc, o_nzl, o_x, o_spk, idx, size):  # pragma: no cover
+    """Map memory ``idx``'s read into ``c`` (``numba_ops._map_read``); none on a tick its
+    gate spiked."""
+    g = im[H_MAP] + idx * MAP_W
+    if im[g + 13] >= 0 and bb[o_spk + im[g + 13]]:
+        return False
+    cx, cy = im[g], im[g + 1]
+    xx, xy = im[im[H_CH] + cx * CH_W + 3], im[im[H_CH] + cy * CH_W + 3]
+    if im[g + 14] >= 0:  # pooled into post
+        return _map_pool(fb, ib, im, fm, o_c, size, im[g + 6], im[g + 2], im[g + 3], im[g + 4],
+                         im[g + 5], xx, o_nzl + xx - o_x, ib[o_nzc + cx], xy, o_nzl + xy - o_x,
+                         ib[o_nzc + cy], fm[im[g + 10]], im[g + 14], im[g + 15],
+                         im[g + 16])  # fmt: skip
+    return _map_read(fb, ib, o_c, im[g + 6], im[g + 2], im[g + 3], im[g + 4], im[g + 5], xx,
+                     o_nzl + xx - o_x, ib[o_nzc + cx], xy, o_nzl + xy - o_x, ib[o_nzc + cy],
+                     fm[im[g + 10]])  # fmt: skip
 
 
 @njit(cache=True, nogil=True, inline="always")

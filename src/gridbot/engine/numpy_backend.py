@@ -14,19 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gridbot.engine.build import Built
-
-
-def colsum(m: np.ndarray) -> np.ndarray:
-    """Column sums of ``m`` (k, n) accumulated row by row from 0 (sequential in k).
-
-    numpy reduces axis 0 of a C-contiguous 2-D array row after row, but when n == 1 the
-    reduction becomes the inner loop and numpy switches to pairwise summation, so that
-    case goes through ``cumsum`` (always sequential).
-    """
-    if m.shape[1] == 1:
-        return np.cumsum(m[:, 0])[-1:]
-    return np.add.reduce(m, axis=0)  # what m.sum(axis=0) calls, without its wrapper
-
+from gridbot.engine.numpy_maps import _Conj, _Map, colsum, conjunction, map_read, map_write
 
 _EMPTY = np.zeros(0, np.int64)
 # multiplies with at least this many trees read only the trees of active B neurons; below
@@ -146,6 +134,25 @@ class NumpyBackend:
                 tob = np.where(g < cnt[:, :, None], ptr[:, :-1, None] + g, m)
                 item += [tob, np.append(item[1], zero_slot), np.append(item[2], 0.0)]
             mults.append(item)
+        conjs = []
+        for q in range(len(built.network.conjunctions)):
+            row = im[im[B.H_CONJ] + q * B.CONJ_W :][: B.CONJ_W]
+            ca, cb, na, nb, npost, _, tab, wo = (int(v) for v in row)
+            table = im[tab : tab + nb * na].reshape(nb, na)
+            conjs.append((ca, cb, chans[ca].x, chans[cb].x, table, float(fm[wo]), npost))
+        maps = []
+        g_sign = [1 if g.sign == "exc" else -1 for g in built.network.maps.values()]
+        for q in range(int(im[B.H_NMAP])):
+            row = im[im[B.H_MAP] + q * B.MAP_W :][: B.MAP_W]
+            cx, cy, nx, ny, wx, wy, moff, _, toff, _, fo, twx, twy, gate = (
+                int(v) for v in row[:14]
+            )
+            teach = slice(toff, toff + twx * twy)
+            maps.append(_Map(g_sign[q], cx, cy, chans[cx].x, chans[cy].x,
+                             fb[moff : moff + nx * ny].reshape(nx, ny), (wx, wy), teach,
+                             *(float(v) for v in fm[fo : fo + 3]), (twx, twy), gate,
+                             list(built.network.maps.values())[q].pool))  # fmt: skip
+        self.maps = maps
         plast = []
         ex, al = built.exists, built.allowed
         for q in range(int(im[B.H_NPL])):
@@ -179,6 +186,10 @@ class NumpyBackend:
             for kind, sign, idx in rows:
                 if kind == 0:
                     inc.append(_Proj(int(sign), *projs[idx]))
+                elif kind == 2:
+                    inc.append(_Conj(int(sign), *conjs[idx]))
+                elif kind == 3:
+                    inc.append(maps[idx])
                 else:
                     inc.append(_Mult(int(sign), *mults[idx]))
             zch = [chans[int(c)] for c in im[im[B.H_ZCH] :][z0:z1]]
@@ -281,6 +292,14 @@ class NumpyBackend:
                         m = q.w.take(nz, axis=0)
                         m *= q.x.take(nz)[:, None]
                         c = colsum(m)
+                elif isinstance(q, _Conj):
+                    c = conjunction(q, self.nz)
+                    if c is None:
+                        continue
+                elif isinstance(q, _Map):
+                    c = map_read(q, self.nz, self.built.spiked)
+                    if c is None:
+                        continue
                 else:
                     if nzc[q.ch_b].size == 0:
                         continue
@@ -380,6 +399,9 @@ class NumpyBackend:
                         ok = q.allowed[ix]
                         q.w[ix] = np.where(ok, upd, w)
                         q.exists[ix] |= ok
+        # (2b) the map memories' writes: this tick's teach spikes at this tick's position
+        for g in self.maps:
+            map_write(g, self.nz, self.built.spiked)
         # (3) slow decay of plastic weights
         for q in self.decaying:
             q.w *= q.f

@@ -21,6 +21,14 @@ def _zero_delay_edges(net: Network) -> list[tuple[str, str, str]]:
             edges.append((m.a_pre, m.post, f"multiply {m.name!r} (a)"))
         if m.b_delay == 0:
             edges.append((m.b_pre, m.post, f"multiply {m.name!r} (b)"))
+    for c in net.conjunctions.values():
+        edges += [(c.a_pre, c.post, f"conjunction {c.name!r} (a)"),
+                  (c.b_pre, c.post, f"conjunction {c.name!r} (b)")]  # fmt: skip
+    for g in net.maps.values():
+        edges += [(g.x_pre, g.post, f"map memory {g.name!r} (x)"),
+                  (g.y_pre, g.post, f"map memory {g.name!r} (y)")]  # fmt: skip
+        if g.gate is not None:
+            edges.append((g.gate, g.post, f"map memory {g.name!r} (gate)"))
     for p in net.projections.values():  # an STDP gate is read in the same tick as the post
         if p.plasticity is not None and p.plasticity.gate is not None:
             edges.append((p.plasticity.gate, p.post, f"STDP gate of {p.name!r}"))

@@ -198,6 +198,15 @@ class _Graph:
         described: dict[str, dict] = {}
         into: dict[str, list[str]] = {}
         out_of: dict[str, list[str]] = {}
+        for c in self.net.conjunctions.values():
+            self.leave_out("Conjunction", c.name, "NIR has no node that multiplies two "
+                           "inputs", post=c.post, a_pre=c.a_pre, b_pre=c.b_pre,
+                           pairs=int(np.count_nonzero(c.table >= 0)))  # fmt: skip
+        for g in self.net.maps.values():
+            self.leave_out("MapMemory", g.name, "NIR has no plasticity and no node that "
+                           "reads a map round a position", post=g.post, x_pre=g.x_pre,
+                           y_pre=g.y_pre, teach=g.teach, shape=list(g.shape),
+                           window=list(g.window))  # fmt: skip
         for m in self.net.multiplies.values():
             self.leave_out("Multiply", m.name, "NIR has no node that multiplies two inputs "
                            "(paper eq. 4)", post=m.post, a_pre=m.a_pre, b_pre=m.b_pre,

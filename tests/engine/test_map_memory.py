@@ -1,0 +1,258 @@
+"""Conjunctions (sparse products addressed by a table) and map memories (a map held in
+synapses, written and read round a position): their currents and writes against plain
+loops over the definitions in ``description.py``, bit-identical on both backends, the map
+in the simulator's state, and the errors at the boundary."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gridbot.engine import Conjunction, MapMemory, Network, Population, Simulator
+from gridbot.errors import ValidationError
+
+
+def _unit(name: str, size: int) -> Population:
+    """A unit that never fires: :func:`_current` shows what it got."""
+    return Population(name, size, tau_m=0.01, threshold=1e9)
+
+
+def _current(sim: Simulator, pop: str) -> np.ndarray:
+    """This tick's input current of ``pop``."""
+    return sim.built.I[sim.built.pop_slices[pop]].copy()
+
+
+def _conj_net(rng: np.random.Generator) -> tuple[Network, np.ndarray]:
+    net = Network()
+    for name, size in (("a", 9), ("b", 5)):
+        net.add(Population(name, size, threshold=0.5, input_port=True))
+    net.add(_unit("post", 11))
+    table = rng.integers(-1, 11, size=(5, 9))
+    net.add(Conjunction("ab", "post", "a", "b", table, weight=0.37))
+    return net, table
+
+
+def test_a_conjunction_adds_each_active_pair_at_its_table_cell(backend):
+    rng = np.random.default_rng(1)
+    net, table = _conj_net(rng)
+    sim = Simulator(net, backend=backend)
+    for _ in range(40):
+        a, b = rng.random(9) < 0.4, rng.random(5) < 0.5
+        sim.step({"a": a * 1.0, "b": b * 1.0})
+        want = np.zeros(11)
+        for j in np.flatnonzero(b):  # the definition: b-major, then a, ascending
+            for i in np.flatnonzero(a):
+                if table[j, i] >= 0:
+                    want[table[j, i]] += 0.37 * 1.0 * 1.0
+        assert np.array_equal(_current(sim, "post"), want)
+
+
+def _map_net(shape=(7, 6), window=(3, 5), A=0.5, teach_window=None) -> Network:
+    net = Network()
+    net.add(Population("x", shape[0], threshold=0.5, input_port=True))
+    net.add(Population("y", shape[1], threshold=0.5, input_port=True))
+    tw = teach_window or window
+    net.add(Population("teach", tw[0] * tw[1], threshold=0.5, input_port=True))
+    net.add(_unit("read", window[0] * window[1]))
+    net.add(MapMemory("g", "read", "x", "y", "teach", shape, window, teach_window, weight=2.0,
+                      A=A))  # fmt: skip
+    return net
+
+
+def _reference_step(g, jx, jy, teach, window, weight, A, wmax=1.0, teach_window=None):
+    """The read (from the map before this tick's write), then the write, as defined."""
+    (nx, ny), (wx, wy) = g.shape, window
+    read = np.zeros(wx * wy)
+    for x in jx:
+        for y in jy:
+            for o in range(wx * wy):
+                ox, oy = divmod(o, wy)
+                read[o] += g[(x + ox - wx // 2) % nx, (y + oy - wy // 2) % ny] * (weight * 1 * 1)
+    twx, twy = teach_window or window
+    for o in teach:
+        ox, oy = divmod(o, twy)
+        for x in jx:
+            for y in jy:
+                c = (x + ox - twx // 2) % nx, (y + oy - twy // 2) % ny
+                g[c] += A * (wmax - g[c])
+    return read
+
+
+@pytest.mark.parametrize("teach_window", [None, (5, 3)])
+def test_a_map_is_read_and_written_round_the_position_as_defined(backend, teach_window):
+    rng = np.random.default_rng(2)
+    shape, window = (7, 6), (3, 5)
+    sim = Simulator(_map_net(shape, window, teach_window=teach_window), backend=backend)
+    g, read_some = np.zeros(shape), 0
+    for t in range(60):
+        # mostly one cell per axis (a position), sometimes two or none; teach sometimes
+        jx = rng.choice(7, size=rng.choice([0, 1, 1, 1, 2]), replace=False)
+        jy = rng.choice(6, size=rng.choice([0, 1, 1, 1, 2]), replace=False)
+        teach = np.flatnonzero(rng.random(15) < (0.3 if t % 3 else 0.0))
+        ins = {"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
+               "teach": np.isin(np.arange(15), teach) * 1.0}  # fmt: skip
+        sim.step(ins)
+        want = _reference_step(g, np.sort(jx), np.sort(jy), teach, window, 2.0, 0.5,
+                               teach_window=teach_window)  # fmt: skip
+        assert np.array_equal(_current(sim, "read"), want), t
+        assert np.array_equal(sim.built.map_block("g"), g), t
+        read_some += bool(want.any())
+    assert read_some > 20 and 0 < g.min() < g.max() < 1  # read often, written unevenly
+
+
+def test_a_wall_written_from_one_place_is_read_from_another():
+    """The map is the world's, not the place's: a cell taught at offset (+1, +2) from
+    (2, 1) lies at offset (+2, +1) from (1, 2) and (-2, +3) from (5, 0); one taught at
+    (+2, +2) from (8, 7) lies across the torus' seam, at (+1, +1) from (0, 0)."""
+    sim = Simulator(_map_net((9, 8), (5, 7), A=1.0), backend="numba")
+    ex, ey = np.eye(9), np.eye(8)
+
+    def at(x, y, teach=None):
+        t = np.zeros(35)
+        if teach is not None:
+            t[(2 + teach[0]) * 7 + 3 + teach[1]] = 1.0  # the window's centre is (2, 3)
+        sim.step({"x": ex[x], "y": ey[y], "teach": t})
+        return [
+            (int(i) - 2, int(j) - 3) for i, j in np.argwhere(_current(sim, "read").reshape(5, 7))
+        ]
+
+    assert at(2, 1, teach=(1, 2)) == []  # read before the write
+    g = sim.built.map_block("g")
+    assert g[3, 3] == 1.0 and g.sum() == 1.0
+    assert at(1, 2) == [(2, 1)] and _current(sim, "read").max() == 2.0  # the weight
+    assert at(5, 0) == [(-2, 3)]
+    at(8, 7, teach=(2, 2))
+    assert g[1, 1] == 1.0 and at(0, 0) == [(1, 1)]
+    assert np.array_equal(sim.built.map_block("g"), g)  # a live view
+
+
+def test_both_backends_agree_and_the_map_is_in_the_state(tmp_path):
+    rng = np.random.default_rng(3)
+    ins = []
+    for _ in range(50):
+        ins.append({"x": (rng.random(7) < 0.2) * 1.0, "y": (rng.random(6) < 0.2) * 1.0,
+                    "teach": (rng.random(15) < 0.2) * 1.0})  # fmt: skip
+    sims = [Simulator(_map_net(), backend=b) for b in ("numpy", "numba")]
+    for i in ins[:30]:
+        for s in sims:
+            s.step(i)
+    path = sims[1].save(tmp_path / "state.npz")
+    again = Simulator.load(path, _map_net(), backend="numba")
+    assert np.array_equal(again.built.map_block("g"), sims[1].built.map_block("g"))
+    for i in ins[30:]:
+        for s in (*sims, again):
+            s.step(i)
+        assert np.array_equal(_current(sims[0], "read"), _current(sims[1], "read"))
+        assert np.array_equal(_current(again, "read"), _current(sims[1], "read"))
+    assert np.array_equal(sims[0].built.map_block("g"), sims[1].built.map_block("g"))
+    assert sims[1].built.map_block("g").any()
+
+
+def test_bad_maps_and_conjunctions_are_refused_naming_the_field():
+    net = _map_net()
+    with pytest.raises(ValidationError, match="teach_window .* larger than the map"):
+        MapMemory("h", "read", "x", "y", "teach", (3, 3), (3, 3), (3, 5))
+    with pytest.raises(ValidationError, match="window .* larger than the map"):
+        MapMemory("h", "read", "x", "y", "teach", (3, 3), (5, 3))
+    with pytest.raises(ValidationError, match="post 'read' has 15 neurons; it needs 12"):
+        net.add(MapMemory("h", "read", "x", "y", "read", (7, 6), (3, 4)))
+    with pytest.raises(ValidationError, match="x_pre 'y' has 6 neurons; it needs 7"):
+        net.add(MapMemory("h", "read", "y", "x", "teach", (7, 6), (3, 5)))
+    with pytest.raises(ValidationError, match="A must be <= 1"):
+        MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), A=2.0)
+    with pytest.raises(ValidationError, match=r"table shape \(6, 7\) must be \(b_pre 'y' 6, "):
+        net.add(Conjunction("c", "read", "y", "y", np.zeros((6, 7), int)))
+    with pytest.raises(ValidationError, match="table value 15 is out of range for post"):
+        net.add(Conjunction("c", "read", "x", "y", np.full((6, 7), 15)))
+    with pytest.raises(ValidationError, match="already used by a map memory"):
+        net.add(Population("g", 1))
+
+
+def test_a_population_fed_by_conjunctions_alone_is_updated_sparsely_and_exactly(tmp_path):
+    """The numba kernel updates such a population at the cost of its busy neurons
+    (``build.is_sparse``); the numpy backend updates every neuron. Two conjunctions into
+    one post, a gain and a threshold that leave many neurons below it (so ``v`` carries
+    over ticks), and a restore half way: the same voltages, currents and spikes."""
+    import importlib
+
+    build = importlib.import_module("gridbot.engine.build")  # the package exports build()
+
+    def net() -> Network:
+        n = Network()
+        for name, size in (("a", 12), ("b", 6), ("c", 4)):
+            n.add(Population(name, size, threshold=0.5, input_port=True))
+        n.add(Population("post", 30, tau_m=0.01, r=0.7, threshold=1.1))
+        rng = np.random.default_rng(5)
+        n.add(Conjunction("ab", "post", "a", "b", rng.integers(-1, 30, (6, 12)), weight=0.9))
+        n.add(Conjunction("ac", "post", "a", "c", rng.integers(-1, 30, (4, 12)), weight=0.45))
+        n.add(Population("dense", 30, tau_m=0.01, threshold=0.5))  # a projection: not sparse
+        n.add(Conjunction("ab2", "dense", "a", "b", rng.integers(-1, 30, (6, 12))))
+        from gridbot.engine import Projection
+
+        n.add(Projection("c_dense", "c", "dense", 0.2))
+        return n
+
+    assert build.is_sparse(net(), "post") and not build.is_sparse(net(), "dense")
+    rng = np.random.default_rng(6)
+    ins = [{k: (rng.random(s) < 0.35) * 1.0 for k, s in (("a", 12), ("b", 6), ("c", 4))}
+           for _ in range(80)]  # fmt: skip
+    sims = [Simulator(net(), backend=b) for b in ("numpy", "numba")]
+    below = 0
+    for t, i in enumerate(ins):
+        if t == 40:  # a restore rebuilds the busy lists
+            sims[1] = Simulator.load(sims[1].save(tmp_path / "s.npz"), net(), backend="numba")
+        for s in sims:
+            s.step(i)
+        for pop in ("post", "dense"):
+            assert np.array_equal(sims[0].voltage(pop), sims[1].voltage(pop)), (t, pop)
+            assert np.array_equal(sims[0].spikes(pop), sims[1].spikes(pop)), (t, pop)
+        assert np.array_equal(_current(sims[0], "post"), _current(sims[1], "post")), t
+        below += int((sims[1].voltage("post") > 0).sum())
+    assert below > 50  # voltages below threshold carried from tick to tick
+
+
+def test_a_gated_map_reads_nothing_on_a_tick_its_gate_spiked(backend):
+    net = _map_net()
+    net.add(Population("shut", 1, threshold=0.5, input_port=True))
+    net.maps.pop("g")
+    net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, gate="shut"))
+    sim = Simulator(net, backend=backend)
+    x, y, teach = np.eye(7)[3], np.eye(6)[2], np.ones(15)
+    sim.step({"x": x, "y": y, "teach": teach, "shut": np.ones(1)})  # written, not read
+    assert sim.built.map_block("g").sum() == 15.0 and not _current(sim, "read").any()
+    sim.step({"x": x, "y": y, "teach": 0 * teach, "shut": np.ones(1)})
+    assert not _current(sim, "read").any()
+    sim.step({"x": x, "y": y, "teach": 0 * teach, "shut": np.zeros(1)})
+    assert np.array_equal(_current(sim, "read"), np.full(15, 2.0))
+
+
+def test_a_pooled_read_sums_the_window_cells_of_each_post(backend):
+    rng = np.random.default_rng(8)
+    pool = (rng.random((15, 4)) < 0.4) * rng.choice([0.5, 1.0, 3.0], size=(15, 4))
+    net = _map_net()
+    net.maps.pop("g")
+    net.populations.pop("read")
+    net.add(_unit("read", 4))
+    net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
+                      pool=pool))  # fmt: skip
+    sim = Simulator(net, backend=backend)
+    g = np.zeros((7, 6))
+    for t in range(50):
+        jx = rng.choice(7, size=rng.choice([1, 1, 2]), replace=False)
+        jy = rng.choice(6, size=rng.choice([1, 1, 2]), replace=False)
+        teach = np.flatnonzero(rng.random(15) < 0.3)
+        sim.step({"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
+                  "teach": np.isin(np.arange(15), teach) * 1.0})  # fmt: skip
+        want = np.zeros(4)
+        for x in np.sort(jx):  # the definition: pair, window cell, post
+            for y in np.sort(jy):
+                for o in range(15):
+                    ox, oy = divmod(o, 5)
+                    v = g[(x + ox - 1) % 7, (y + oy - 2) % 6] * (2.0 * 1 * 1)
+                    for i in range(4):
+                        want[i] += v * pool[o, i]
+        _reference_step(g, np.sort(jx), np.sort(jy), teach, (3, 5), 2.0, 0.5)
+        assert np.array_equal(_current(sim, "read"), want), t
+    assert want.any()
+    with pytest.raises(ValidationError, match="pool has 4 rows; it needs one per window cell"):
+        MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), pool=np.ones((4, 2)))
