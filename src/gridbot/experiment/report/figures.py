@@ -112,7 +112,7 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
         f"border cells (BC): each fires while a wall lies nearer than {data.border_near_m:g} m "
         f"in its {360 / n_bc:g}° sector of directions.  Top: the robot's true position "
         f"at each BC spike with vision ({seen}).\nBottom: the points of a {GRID_M * 100:.0f} cm "
-        "grid of the free space where the BC fires from place-cell input alone (vision off, "
+        f"grid of the free space where the BC fires from {recall_source(data)} (vision off, "
         "weights at the end of the run).",
         fontsize=10,
     )
@@ -194,3 +194,11 @@ def all_figures(data: RunData, out: Path | None = None) -> list[Path]:
                 position_corrections=moved)  # fmt: skip
     _save(fig, errors)
     return paths
+
+
+def recall_source(data) -> str:
+    """What the BCs fire from with vision off: the fine map (``fine_map.enabled``) or the
+    place cells (the paper's recall)."""
+    if data.connectome_config.fine_map.enabled:
+        return "the fine map alone (the walls seen, held round the robot's position)"
+    return "place-cell input alone"
