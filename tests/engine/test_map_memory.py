@@ -256,3 +256,54 @@ def test_a_pooled_read_sums_the_window_cells_of_each_post(backend):
     assert want.any()
     with pytest.raises(ValidationError, match="pool has 4 rows; it needs one per window cell"):
         MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), pool=np.ones((4, 2)))
+
+
+def _pooled_net(pool: np.ndarray) -> Network:
+    net = _map_net()
+    net.maps.pop("g")
+    net.populations.pop("read")
+    net.add(_unit("read", pool.shape[1]))
+    net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
+                      pool=pool))  # fmt: skip
+    return net
+
+
+def test_a_pooled_read_held_at_a_place_follows_every_change_of_the_map(tmp_path):
+    """The compiled pooled read keeps its last terms while the position holds (blind, the
+    map is not written); a write, a state set or a restore must make it read again."""
+    rng = np.random.default_rng(9)
+    pool = (rng.random((15, 4)) < 0.5) * rng.choice([0.5, 1.0, 3.0], size=(15, 4))
+    sims = [Simulator(_pooled_net(pool), backend=b) for b in ("numpy", "numba")]
+    ins, hits = [], 0
+    for t in range(120):  # a place held 6 ticks at a time; a write 1 tick in 5
+        if t % 6 == 0:
+            jx = rng.choice(7, size=rng.choice([1, 1, 2]), replace=False)
+            jy = rng.choice(6, size=rng.choice([1, 1, 2]), replace=False)
+        teach = np.flatnonzero(rng.random(15) < 0.3) if t % 5 == 4 else []
+        ins.append({"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
+                    "teach": np.isin(np.arange(15), teach) * 1.0})  # fmt: skip
+    for t, i in enumerate(ins[:80]):
+        for s in sims:
+            s.step(i)
+        now = _current(sims[1], "read")
+        assert np.array_equal(now, _current(sims[0], "read")), t
+        hits += t % 6 > 0 and now.any()
+    assert hits > 20  # the held reads were not all empty
+    state = sims[1].get_state()
+    path = sims[1].save(tmp_path / "state.npz")
+    sims[1].built.map_block("g")[...] = 0.25  # written from outside, then taken in
+    sims[1].built.refresh_derived()
+    sims[0].built.map_block("g")[...] = 0.25
+    assert ins[80]["x"].tolist() == ins[79]["x"].tolist() and not ins[80]["teach"].any()
+    for s in sims:
+        s.step(ins[80])  # the same place as the last read, no write
+    assert np.array_equal(_current(sims[1], "read"), _current(sims[0], "read"))
+    sims[1].set_state(state)  # back to the saved map, at the same place
+    again = Simulator.load(path, _pooled_net(pool), backend="numba")
+    ref = Simulator(_pooled_net(pool), backend="numpy")
+    ref.set_state(state)
+    for t, i in enumerate(ins[80:]):
+        for s in (sims[1], again, ref):
+            s.step(i)
+        assert np.array_equal(_current(sims[1], "read"), _current(ref, "read")), t
+        assert np.array_equal(_current(again, "read"), _current(ref, "read")), t

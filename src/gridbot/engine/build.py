@@ -2,17 +2,19 @@
 
 All mutable state lives in three flat buffers (see ``docs/engine.md``):
 
-- ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c``
+- ``fbuf`` (float64): ``v (N) | x (X+1) | W (sum pre*post) | ext (N) | noise (N) | I (N) | c
+  | per pooled map read, its cache (the position's values, the pooled terms)``
 - ``ibuf`` (int64): ``refr (N) | scratch (max pop size) | nz count per channel (C) |
   nz list (X) | spike count per history row and population (R*P) | spike list per history
   row (R*N) | merge scratch (max pop size) | reach per projection (Q) | awake per
-  population (P)``. The counts and lists are derived from ``x`` and ``hist`` (ascending
-  indices of the non-zero entries, for event-driven propagation); ``reach`` (1 + the last
-  post column with a non-zero weight or an existing synapse: the columns a projection can
-  drive) and ``awake`` (of a population that can rest: 1 + its last neuron that is not at
-  rest, v = 0, I = 0, not refractory, no spike; every neuron past it is at rest) are upper
-  bounds the kernel keeps while it runs. All are rebuilt by :meth:`Built.refresh_derived`
-  after the state is set from outside.
+  population (P) | per sparse population its busy list | per pooled map read its cache's
+  key (valid, counts, the active position's indices)``. The counts and lists are derived
+  from ``x`` and ``hist`` (ascending indices of the non-zero entries, for event-driven
+  propagation); ``reach`` (1 + the last post column with a non-zero weight or an existing
+  synapse: the columns a projection can drive) and ``awake`` (of a population that can
+  rest: 1 + its last neuron that is not at rest, v = 0, I = 0, not refractory, no spike;
+  every neuron past it is at rest) are upper bounds the kernel keeps while it runs. All
+  are rebuilt by :meth:`Built.refresh_derived` after the state is set from outside.
 - ``bbuf`` (bool): ``spiked (N) | hist (R*N) | exists (E) | allowed (E)``
 
 and the constant metadata in two tables ``imeta`` (int64) and ``fmeta`` (float64) whose
@@ -57,10 +59,11 @@ PL_W = 9  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offse
 #          post), projection index (its reach slot)
 CONJ_W = 8  # ch_a, ch_b, n_a, n_b, n_post, post offset, table off (imeta, n_b * n_a post
 #            indices, -1: none), weight off (fmeta)
-MAP_W = 17  # ch_x, ch_y, nx, ny, wx, wy, map offset (abs in fbuf, nx * ny, in W), post
+MAP_W = 19  # ch_x, ch_y, nx, ny, wx, wy, map offset (abs in fbuf, nx * ny, in W), post
 #            offset, teach neuron offset, teach population index, fmeta off (weight, A, wmax),
 #            teach window twx, twy, gate neuron offset (-1: none), pool: row pointers
-#            (imeta, wx * wy + 1; -1: no pool), posts (imeta), weights (fmeta)
+#            (imeta, wx * wy + 1; -1: no pool), posts (imeta), weights (fmeta), the pooled
+#            read's cache (see pool_cache; -1: no pool): ibuf offset, fbuf offset
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
 FPOP_W, FPL_W = 4, 3
 F_FLOOR = 0  # fmeta[0] = trace floor
@@ -155,7 +158,8 @@ class Built:
 
     def refresh_bounds(self) -> None:
         """Rebuild ``reach`` and ``awake`` (see the module docstring) from the weights,
-        masks, voltages, currents and spikes."""
+        masks, voltages, currents and spikes, and mark the pooled map reads' caches stale
+        (a map may have been written)."""
         reach, awake = self.views["reach"], self.views["awake"]
         for q, (name, p) in enumerate(self.projections.items()):
             used = self.weight_block(name) != 0
@@ -163,6 +167,10 @@ class Built:
                 used |= self.mask_block(name, "exists")
             cols = np.flatnonzero(used.any(axis=0))
             reach[q] = cols[-1] + 1 if cols.size else 0
+        for q in range(int(self.imeta[H_NMAP])):  # the pooled reads' caches: stale
+            ci = self.imeta[self.imeta[H_MAP] + q * MAP_W + 17]
+            if ci >= 0:
+                self.ibuf[ci] = 0
         v, refr, spk, cur = self.views["v"], self.views["refr"], self.views["spiked"], self.I
         rests = self.imeta[self.imeta[H_POP] + 12 :: POP_W][: len(self.order)]
         sparse = self.imeta[self.imeta[H_POP] + 14 :: POP_W][: len(self.order)]
@@ -310,6 +318,9 @@ def build(network: Network) -> Built:
     fl = _Alloc()
     o_v, o_x, o_w = fl.take(N), fl.take(X + 1), fl.take(WN)
     o_ext, o_noise, o_i, o_c = fl.take(N), fl.take(N), fl.take(N), fl.take(max_post)
+    pooled = [g for g in net.maps.values() if g.pool is not None]
+    o_mcf = {g.name: fl.take(pops[g.x_pre].size + pops[g.y_pre].size + pops[g.post].size)
+             for g in pooled}  # fmt: skip
     fbuf = np.zeros(fl.n)
     if w_init:
         fbuf[o_w : o_w + WN] = np.concatenate(w_init)
@@ -320,6 +331,7 @@ def build(network: Network) -> Built:
     o_reach, o_awake = il.take(len(proj_info)), il.take(P)
     sparse = {k: is_sparse(net, k) for k in order}
     o_busy = {k: il.take(pops[k].size + 1) for k in order if sparse[k]}
+    o_mci = {g.name: il.take(3 + pops[g.x_pre].size + pops[g.y_pre].size) for g in pooled}
     ibuf = np.zeros(il.n, np.int64)
     bl = _Alloc()
     o_spk, o_hist, o_ex, o_al = bl.take(N), bl.take(R * N), bl.take(E), bl.take(E)
@@ -429,7 +441,8 @@ def build(network: Network) -> Built:
                          pop_off[g.teach], order.index(g.teach),
                          fput([g.weight, g.A, g.wmax]), *g.teach_window,
                          pop_off[g.gate] if g.gate is not None else -1,
-                         *_pool_rows(g)))  # fmt: skip
+                         *_pool_rows(g), o_mci.get(g.name, -1),
+                         o_mcf.get(g.name, -1)))  # fmt: skip
     head[H_MAP] = iput(map_rows) if map_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:

@@ -66,6 +66,8 @@ from gridbot.engine.numba_maps import (
     _map_pool,
     _map_read,
     _map_write,
+    _pool_cached,
+    _pool_keep,
     _sparse_update,
 )
 from gridbot.engine.numba_ops import (
@@ -270,7 +272,8 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         fo = im[g + 10]
         _map_write(fb, ib, im[g + 6], im[g + 2], im[g + 3], im[g + 11], im[g + 12], lx,
                    ib[o_nzc + im[g]], ly, ib[o_nzc + im[g + 1]], o_hlst + now * N + im[g + 8],
-                   ib[o_hcnt + now * P + im[g + 9]], fm[fo + 1], fm[fo + 2])  # fmt: skip
+                   ib[o_hcnt + now * P + im[g + 9]], fm[fo + 1], fm[fo + 2],
+                   im[g + 17])  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
         f = fm[im[H_FPL] + q * FPL_W + 2]
@@ -342,11 +345,19 @@ def _map_term(fb, ib, bb, im, fm, o_c, o_nzc, o_nzl, o_x, o_spk, idx, size):  # 
         return False
     cx, cy = im[g], im[g + 1]
     xx, xy = im[im[H_CH] + cx * CH_W + 3], im[im[H_CH] + cy * CH_W + 3]
-    if im[g + 14] >= 0:  # pooled into post
-        return _map_pool(fb, ib, im, fm, o_c, size, im[g + 6], im[g + 2], im[g + 3], im[g + 4],
-                         im[g + 5], xx, o_nzl + xx - o_x, ib[o_nzc + cx], xy, o_nzl + xy - o_x,
-                         ib[o_nzc + cy], fm[im[g + 10]], im[g + 14], im[g + 15],
-                         im[g + 16])  # fmt: skip
+    if im[g + 14] >= 0:  # pooled into post, through the cache (numba_maps._pool_cached)
+        lx, ly, nxa, nya = o_nzl + xx - o_x, o_nzl + xy - o_x, ib[o_nzc + cx], ib[o_nzc + cy]
+        ci, cf = im[g + 17], im[g + 18]
+        nxs, nys = im[im[H_CH] + cx * CH_W + 1], im[im[H_CH] + cy * CH_W + 1]
+        if nxa == 0 or nya == 0:
+            return False
+        if _pool_cached(fb, ib, o_c, size, ci, cf, nxs, nys, xx, lx, nxa, xy, ly, nya):
+            return True
+        _map_pool(fb, ib, im, fm, o_c, size, im[g + 6], im[g + 2], im[g + 3], im[g + 4],
+                  im[g + 5], xx, lx, nxa, xy, ly, nya, fm[im[g + 10]], im[g + 14], im[g + 15],
+                  im[g + 16])  # fmt: skip
+        _pool_keep(fb, ib, o_c, size, ci, cf, nxs, nys, xx, lx, nxa, xy, ly, nya)
+        return True
     return _map_read(fb, ib, o_c, im[g + 6], im[g + 2], im[g + 3], im[g + 4], im[g + 5], xx,
                      o_nzl + xx - o_x, ib[o_nzc + cx], xy, o_nzl + xy - o_x, ib[o_nzc + cy],
                      fm[im[g + 10]])  # fmt: skip

@@ -61,12 +61,15 @@ def _map_read(fb, ib, c, moff, nx, ny, wx, wy, xx, lx, nx_act, xy, ly, ny_act, w
 
 
 @njit(cache=True, nogil=True)
-def _map_write(fb, ib, moff, nx, ny, wx, wy, lx, nx_act, ly, ny_act, spl, n_teach, A, wmax):  # noqa: E501  # pragma: no cover
+def _map_write(fb, ib, moff, nx, ny, wx, wy, lx, nx_act, ly, ny_act, spl, n_teach, A, wmax, ci):  # noqa: E501  # pragma: no cover
     """The map's write (``description.MapMemory``): for each teach spike ``o`` (the list
     ``ib[spl:spl+n_teach]``, ascending) and active position ``(jx, jy)``, ``g += A * (wmax
-    - g)`` at the cell ``o`` lies at."""
+    - g)`` at the cell ``o`` lies at; the pooled read's cache (``ib[ci]``, -1: none) goes
+    stale."""
     if n_teach == 0 or nx_act == 0 or ny_act == 0:
         return
+    if ci >= 0:
+        ib[ci] = 0
     hx, hy = wx // 2, wy // 2
     for s in range(n_teach):
         o = ib[spl + s]
@@ -235,3 +238,45 @@ def _map_pool(
                     gy = gy + 1 if gy + 1 < ny else 0
                 gx = gx + 1 if gx + 1 < nx else 0
     return True
+
+
+@njit(cache=True, nogil=True)
+def _pool_cached(fb, ib, c, npost, ci, cf, nxs, nys, xx, lx, nx_act, xy, ly, ny_act):  # noqa: E501  # pragma: no cover
+    """Whether the pooled read's cache holds this tick's position, and if so ``c[:npost]``
+    = the terms it holds. The cache (``build.MAP_W``): ``ib[ci]`` valid, ``ib[ci+1]``,
+    ``ib[ci+2]`` the active counts, ``ib[ci+3:]`` the active x (``nxs`` slots) then y
+    indices; ``fb[cf:]`` their values (``nxs`` then ``nys`` slots), then the ``npost``
+    terms. Blind the map is not written and the position holds for tens of ticks: the
+    read is the same sum of the same numbers, so its terms are those of the last read."""
+    if ib[ci] == 0 or ib[ci + 1] != nx_act or ib[ci + 2] != ny_act:
+        return False
+    for u in range(nx_act):
+        j = ib[lx + u]
+        if ib[ci + 3 + u] != j or fb[cf + u] != fb[xx + j]:
+            return False
+    for t in range(ny_act):
+        j = ib[ly + t]
+        if ib[ci + 3 + nxs + t] != j or fb[cf + nxs + t] != fb[xy + j]:
+            return False
+    o = cf + nxs + nys
+    for i in range(npost):
+        fb[c + i] = fb[o + i]
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _pool_keep(fb, ib, c, npost, ci, cf, nxs, nys, xx, lx, nx_act, xy, ly, ny_act):  # noqa: E501  # pragma: no cover
+    """Store this tick's position and pooled terms ``c[:npost]`` in the cache (see
+    :func:`_pool_cached`)."""
+    ib[ci], ib[ci + 1], ib[ci + 2] = 1, nx_act, ny_act
+    for u in range(nx_act):
+        j = ib[lx + u]
+        ib[ci + 3 + u] = j
+        fb[cf + u] = fb[xx + j]
+    for t in range(ny_act):
+        j = ib[ly + t]
+        ib[ci + 3 + nxs + t] = j
+        fb[cf + nxs + t] = fb[xy + j]
+    o = cf + nxs + nys
+    for i in range(npost):
+        fb[o + i] = fb[c + i]
