@@ -17,6 +17,7 @@ from gridbot.engine import Multiply, Network, Population, Simulator
 from gridbot.engine import numpy_backend as npb
 
 B = importlib.import_module("gridbot.engine.build")  # the package exports build()
+L = importlib.import_module("gridbot.engine.layout")
 
 
 def _visit(n_runs: int, bptr: np.ndarray, n_b: int, active: np.ndarray) -> list[int]:
@@ -98,7 +99,7 @@ def _current(sim: Simulator, name: str) -> np.ndarray:
 
 def _mult_row(sim: Simulator, post: str) -> int:
     q = list(sim.built.multiplies).index("m" + post[1:])
-    return int(sim.built.imeta[B.H_MULT] + q * B.MULT_W)
+    return int(sim.built.imeta[L.H_MULT] + q * L.MULT_W)
 
 
 @pytest.mark.parametrize("seed", [0, 1])

@@ -22,7 +22,7 @@ from gridbot.connectome.decode import _combine, _phases
 from gridbot.connectome.encode import BAD_FACTOR, _colour_bins, _scan_bins, _wall_bins
 from gridbot.connectome.head_direction import BACK, CCW, CW, FWD
 from gridbot.connectome.motor import AMC_CCW, AMC_CW
-from gridbot.engine.build import H_EXT, H_HCNT, H_HLST, H_N, H_NPOP, H_R, H_SPK
+from gridbot.engine.layout import H_EXT, H_HCNT, H_HLST, H_N, H_NPOP, H_R, H_SPK
 from gridbot.engine.numba_backend import tick_kernel
 
 # int64 parameters and state of one brain (``CompiledBrain.bi``)

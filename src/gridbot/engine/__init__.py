@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 from gridbot._lazy import attach
 
 # eager: ``build`` is also the name of a submodule, which a lazy name cannot shadow
-from gridbot.engine.build import Built, build
+from gridbot.engine.build import build
 from gridbot.engine.description import (
     STDP,
     Conjunction,
@@ -23,6 +23,7 @@ from gridbot.engine.description import (
     Probe,
     Projection,
 )
+from gridbot.engine.layout import Built
 
 _LAZY = {
     "SimState": "gridbot.engine.simulator",

@@ -11,7 +11,7 @@ import functools
 
 from numba import njit
 
-from gridbot.engine.build import (
+from gridbot.engine.layout import (
     CH_W,
     CONJ_W,
     FPL_W,

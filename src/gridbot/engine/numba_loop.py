@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from gridbot.engine.build import H_EXT, H_HCNT, H_HLST, H_N, H_NOISE, H_NPOP, H_POP, H_R, POP_W
+from gridbot.engine.layout import H_EXT, H_HCNT, H_HLST, H_N, H_NOISE, H_NPOP, H_POP, H_R, POP_W
 from gridbot.engine.numba_backend import tick_kernel
 
 

@@ -243,7 +243,7 @@ def _map_pool(
 @njit(cache=True, nogil=True)
 def _pool_cached(fb, ib, c, npost, ci, cf, nxs, nys, xx, lx, nx_act, xy, ly, ny_act):  # noqa: E501  # pragma: no cover
     """Whether the pooled read's cache holds this tick's position, and if so ``c[:npost]``
-    = the terms it holds. The cache (``build.MAP_W``): ``ib[ci]`` valid, ``ib[ci+1]``,
+    = the terms it holds. The cache (``layout.MAP_W``): ``ib[ci]`` valid, ``ib[ci+1]``,
     ``ib[ci+2]`` the active counts, ``ib[ci+3:]`` the active x (``nxs`` slots) then y
     indices; ``fb[cf:]`` their values (``nxs`` then ``nys`` slots), then the ``npost``
     terms. Blind the map is not written and the position holds for tens of ticks: the

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gridbot.engine.build import Built
+from gridbot.engine.layout import Built
 from gridbot.engine.numpy_maps import _Conj, _Map, colsum, conjunction, map_read, map_write
 
 _EMPTY = np.zeros(0, np.int64)
@@ -95,8 +95,7 @@ class NumpyBackend:
     name = "numpy"
 
     def __init__(self, built: Built) -> None:
-        # the package exports the function ``build``, which shadows the module attribute
-        B = importlib.import_module("gridbot.engine.build")
+        B = importlib.import_module("gridbot.engine.layout")
         self.built = built
         im, fm, fb = built.imeta, built.fmeta, built.fbuf
         self.floor = float(fm[B.F_FLOOR])

@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from gridbot.engine.build import Built, build
+from gridbot.engine.build import build
 from gridbot.engine.description import Network
+from gridbot.engine.layout import Built
 from gridbot.engine.spikes import SpikeBuffer, SpikeRecord
 from gridbot.errors import SimulationError, ValidationError, suggest
 from gridbot.seeding import derive

@@ -36,7 +36,7 @@ from gridbot.connectome.compiled import (
     position,
     spike_heading_deg,
 )
-from gridbot.engine.build import H_HCNT, H_HLST, H_N, H_NPOP, H_POP, H_R, POP_W
+from gridbot.engine.layout import H_HCNT, H_HLST, H_N, H_NPOP, H_POP, H_R, POP_W
 from gridbot.experiment.decision import decide
 from gridbot.experiment.decision.base import A_SIZE, KIND_EXPLORE, S_INIT
 from gridbot.experiment.runfolder.layout import LAYOUT, TICK_COLUMNS
