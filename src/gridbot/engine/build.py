@@ -6,53 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gridbot.engine import layout as L
 from gridbot.engine.description import Conjunction, MapMemory, Multiply, Network, Projection
-from gridbot.engine.layout import (
-    H_ALLOWED,
-    H_AWAKE,
-    H_C,
-    H_CH,
-    H_CONJ,
-    H_DEL,
-    H_EXISTS,
-    H_EXT,
-    H_FCH,
-    H_FPL,
-    H_FPOP,
-    H_HCNT,
-    H_HIST,
-    H_HLST,
-    H_I,
-    H_IN,
-    H_ISCR,
-    H_MAP,
-    H_MSCR,
-    H_MULT,
-    H_N,
-    H_NDEL,
-    H_NMAP,
-    H_NOISE,
-    H_NPL,
-    H_NPOP,
-    H_NZC,
-    H_NZL,
-    H_PL,
-    H_POP,
-    H_PROJ,
-    H_R,
-    H_REACH,
-    H_SPK,
-    H_STL,
-    H_W,
-    H_X,
-    H_ZCH,
-    HEADER,
-    MAX_RUN_TABLE,
-    Built,
-    ChannelInfo,
-    MultiplyInfo,
-    ProjectionInfo,
-)
+from gridbot.engine.layout import MAX_RUN_TABLE, Built, ChannelInfo, MultiplyInfo, ProjectionInfo
 from gridbot.engine.order import topological_order
 
 
@@ -193,8 +149,8 @@ def build(network: Network) -> Built:
     # ---- metadata tables
     itabs: list[np.ndarray] = []
     ftabs: list[np.ndarray] = []
-    head = np.zeros(HEADER, np.int64)
-    ipos, fpos = [HEADER], [1]
+    head = np.zeros(L.HEADER, np.int64)
+    ipos, fpos = [L.HEADER], [1]
 
     def iput(rows) -> int:
         arr = np.asarray(rows, np.int64).ravel()
@@ -236,13 +192,13 @@ def build(network: Network) -> Built:
                          len(zch_rows), s0, len(stl_rows), can_rest(pop),
                          pop.input_port, sparse[name], o_busy.get(name, 0)))  # fmt: skip
         fpop_rows.append((dt / pop.tau_m, pop.r, pop.threshold, pop.bias))
-    head[H_POP] = iput(pop_rows)
-    head[H_CH] = iput(
+    head[L.H_POP] = iput(pop_rows)
+    head[L.H_CH] = iput(
         [(pop_off[c.pre], c.size, c.delay, o_x + c.start, order.index(c.pre)) for c in channels]
     )
-    head[H_DEL] = iput([i for i, c in enumerate(channels) if c.delay > 0])
-    head[H_IN] = iput(in_rows)
-    head[H_PROJ] = iput(
+    head[L.H_DEL] = iput([i for i, c in enumerate(channels) if c.delay > 0])
+    head[L.H_IN] = iput(in_rows)
+    head[L.H_PROJ] = iput(
         [(p.channel, o_w + p.w_start, *p.shape, pop_off[p.post]) for p in proj_info.values()]
     )
     mult_rows = []
@@ -265,13 +221,13 @@ def build(network: Network) -> Built:
                           pop_off[m.post], iput(ag), iput(bg), fput(m.a_weight),
                           fput(m.b_weight), n_runs, iput(bptr), single, iput(aptr),
                           iput(apost), iput(amax)))  # fmt: skip
-    head[H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
+    head[L.H_MULT] = iput(mult_rows) if mult_rows else ipos[0]
     conj_rows = []
     for c in net.conjunctions.values():
         ca, cb = conj_ch[c.name]
         conj_rows.append((ca, cb, pops[c.a_pre].size, pops[c.b_pre].size, pops[c.post].size,
                           pop_off[c.post], iput(c.table), fput([c.weight])))  # fmt: skip
-    head[H_CONJ] = iput(conj_rows) if conj_rows else ipos[0]
+    head[L.H_CONJ] = iput(conj_rows) if conj_rows else ipos[0]
 
     def _pool_rows(g: MapMemory) -> tuple[int, int, int]:
         """The pool as rows of (post, weight) per window cell: (row pointers, posts,
@@ -291,7 +247,7 @@ def build(network: Network) -> Built:
                          pop_off[g.gate] if g.gate is not None else -1,
                          *_pool_rows(g), o_mci.get(g.name, -1),
                          o_mcf.get(g.name, -1)))  # fmt: skip
-    head[H_MAP] = iput(map_rows) if map_rows else ipos[0]
+    head[L.H_MAP] = iput(map_rows) if map_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:
         p, stdp = proj_info[name], net.projections[name].plasticity
@@ -301,24 +257,24 @@ def build(network: Network) -> Built:
         pl_rows.append((sch, o_w + p.w_start, *p.shape, pop_off[p.post], p.mask_start, g_off,
                         g_size, list(proj_info).index(name)))  # fmt: skip
         fpl_rows.append((stdp.A, stdp.wmax, float(np.exp(-stdp.decay * dt))))
-    head[H_PL] = iput(pl_rows) if pl_rows else ipos[0]
-    head[H_ZCH] = iput(zch_rows) if zch_rows else ipos[0]
-    head[H_STL] = iput(stl_rows) if stl_rows else ipos[0]
-    head[H_FPOP] = fput(fpop_rows)
-    head[H_FCH] = fput([c.decay for c in channels]) if channels else fpos[0]
-    head[H_FPL] = fput(fpl_rows) if fpl_rows else fpos[0]
-    head[[H_N, H_R, H_NPOP, H_NDEL, H_NPL]] = (
+    head[L.H_PL] = iput(pl_rows) if pl_rows else ipos[0]
+    head[L.H_ZCH] = iput(zch_rows) if zch_rows else ipos[0]
+    head[L.H_STL] = iput(stl_rows) if stl_rows else ipos[0]
+    head[L.H_FPOP] = fput(fpop_rows)
+    head[L.H_FCH] = fput([c.decay for c in channels]) if channels else fpos[0]
+    head[L.H_FPL] = fput(fpl_rows) if fpl_rows else fpos[0]
+    head[[L.H_N, L.H_R, L.H_NPOP, L.H_NDEL, L.H_NPL]] = (
         N,
         R,
         len(order),
         int(sum(c.delay > 0 for c in channels)),
         len(plastic),
     )
-    head[[H_X, H_W, H_EXT, H_NOISE, H_I, H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
-    head[[H_SPK, H_HIST, H_EXISTS, H_ALLOWED, H_ISCR]] = o_spk, o_hist, o_ex, o_al, o_iscr
-    head[[H_NZC, H_NZL, H_HCNT, H_HLST, H_MSCR]] = o_nzc, o_nzl, o_hcnt, o_hlst, o_mscr
-    head[[H_REACH, H_AWAKE]] = o_reach, o_awake
-    head[H_NMAP] = len(map_rows)
+    head[[L.H_X, L.H_W, L.H_EXT, L.H_NOISE, L.H_I, L.H_C]] = o_x, o_w, o_ext, o_noise, o_i, o_c
+    head[[L.H_SPK, L.H_HIST, L.H_EXISTS, L.H_ALLOWED, L.H_ISCR]] = o_spk, o_hist, o_ex, o_al, o_iscr
+    head[[L.H_NZC, L.H_NZL, L.H_HCNT, L.H_HLST, L.H_MSCR]] = o_nzc, o_nzl, o_hcnt, o_hlst, o_mscr
+    head[[L.H_REACH, L.H_AWAKE]] = o_reach, o_awake
+    head[L.H_NMAP] = len(map_rows)
     imeta = np.concatenate([head, *itabs]) if itabs else head
     fmeta = np.concatenate([np.array([net.trace_floor]), *ftabs])
 
