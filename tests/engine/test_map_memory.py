@@ -226,16 +226,20 @@ def test_a_gated_map_reads_nothing_on_a_tick_its_gate_spiked(backend):
     assert np.array_equal(_current(sim, "read"), np.full(15, 2.0))
 
 
-def test_a_pooled_read_sums_the_window_cells_of_each_post(backend):
-    rng = np.random.default_rng(8)
-    pool = (rng.random((15, 4)) < 0.4) * rng.choice([0.5, 1.0, 3.0], size=(15, 4))
+def _pooled_net(pool: np.ndarray) -> Network:
     net = _map_net()
     net.maps.pop("g")
     net.populations.pop("read")
-    net.add(_unit("read", 4))
+    net.add(_unit("read", pool.shape[1]))
     net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
                       pool=pool))  # fmt: skip
-    sim = Simulator(net, backend=backend)
+    return net
+
+
+def test_a_pooled_read_sums_the_window_cells_of_each_post(backend):
+    rng = np.random.default_rng(8)
+    pool = (rng.random((15, 4)) < 0.4) * rng.choice([0.5, 1.0, 3.0], size=(15, 4))
+    sim = Simulator(_pooled_net(pool), backend=backend)
     g = np.zeros((7, 6))
     for t in range(50):
         jx = rng.choice(7, size=rng.choice([1, 1, 2]), replace=False)
@@ -256,16 +260,6 @@ def test_a_pooled_read_sums_the_window_cells_of_each_post(backend):
     assert want.any()
     with pytest.raises(ValidationError, match="pool has 4 rows; it needs one per window cell"):
         MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), pool=np.ones((4, 2)))
-
-
-def _pooled_net(pool: np.ndarray) -> Network:
-    net = _map_net()
-    net.maps.pop("g")
-    net.populations.pop("read")
-    net.add(_unit("read", pool.shape[1]))
-    net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
-                      pool=pool))  # fmt: skip
-    return net
 
 
 def test_a_pooled_read_held_at_a_place_follows_every_change_of_the_map(tmp_path):

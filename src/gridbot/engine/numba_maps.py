@@ -17,6 +17,15 @@ def _conjunction(fb, ib, im, c, npost, xa, la, na_act, xb, lb, nb_act, tab, n_a,
         return False
     for i in range(npost):
         fb[c + i] = 0.0
+    _conj_terms(fb, ib, im, c, xa, la, na_act, xb, lb, nb_act, tab, n_a, wgt)
+    return True
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _conj_terms(fb, ib, im, c, xa, la, na_act, xb, lb, nb_act, tab, n_a, wgt):  # noqa: E501  # pragma: no cover
+    """Add a conjunction's terms into ``c``: for the active B neurons ``ib[lb:lb+nb_act]``
+    then the active A neurons (both ascending), post ``table[b, a]`` (-1: none) gains
+    ``(wgt * xa[a]) * xb[b]`` (the order both the dense and the sparse update keep)."""
     for u in range(nb_act):
         b = ib[lb + u]
         xbv = fb[xb + b]
@@ -26,7 +35,6 @@ def _conjunction(fb, ib, im, c, npost, xa, la, na_act, xb, lb, nb_act, tab, n_a,
             post = im[row + a]
             if post >= 0:
                 fb[c + post] += (wgt * fb[xa + a]) * xbv
-    return True
 
 
 @njit(cache=True, nogil=True)
@@ -144,15 +152,7 @@ def _sparse_update(
                         bb[spk + post] = True
                         ib[scr + nt] = post
                         nt += 1
-        for u in range(nbb):  # its terms, b-major, as _conjunction
-            b = ib[lb + u]
-            xbv = fb[xb + b]
-            rowt = tab + b * n_a
-            for t in range(na):
-                a = ib[la + t]
-                post = im[rowt + a]
-                if post >= 0:
-                    fb[c + post] += (wgt * fb[xa + a]) * xbv
+        _conj_terms(fb, ib, im, c, xa, la, na, xb, lb, nbb, tab, n_a, wgt)  # as _conjunction
         for u in range(nbb):  # I += c, once per post (c back to 0: a repeat adds +0)
             rowt = tab + ib[lb + u] * n_a
             for t in range(na):
@@ -210,11 +210,11 @@ def _map_pool(
     pidx,
     pw,
 ):  # pragma: no cover
-    """c[:npost] = the pooled map read (``description.MapMemory`` ``pool``): for the active
-    ``jx`` then ``jy``, the window cells ``o`` ascending, post ``i`` of ``o``'s pool row
-    gains ``(g[cell] * f) * pool[o, i]``; cells holding 0 add +0 and are skipped."""
-    if nx_act == 0 or ny_act == 0:
-        return False
+    """c[:npost] = the pooled map read (``description.MapMemory`` ``pool``) of an active
+    position (``nx_act``, ``ny_act`` > 0: the caller returns before, see
+    ``numba_backend._map_term``): for the active ``jx`` then ``jy``, the window cells
+    ``o`` ascending, post ``i`` of ``o``'s pool row gains ``(g[cell] * f) * pool[o, i]``;
+    cells holding 0 add +0 and are skipped."""
     for i in range(npost):
         fb[c + i] = 0.0
     hx, hy = wx // 2, wy // 2
@@ -237,7 +237,6 @@ def _map_pool(
                             fb[c + im[pidx + e]] += term * fm[pw + e]
                     gy = gy + 1 if gy + 1 < ny else 0
                 gx = gx + 1 if gx + 1 < nx else 0
-    return True
 
 
 @njit(cache=True, nogil=True)
