@@ -292,11 +292,11 @@ def recall(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(bc_recall, goal_recall)`` at ``positions``, the place cells' firing computed once."""
     cfg = conn.config
-    projections = [("pc_bc", cfg.border.threshold), ("pc_goalc", cfg.goal.threshold)]
-    bc, goal = _recall(conn, sim, positions, projections)
-    if cfg.fine_map.enabled:
-        bc = fine_bc_recall(conn, sim, positions)
-    return bc, goal
+    goal = ("pc_goalc", cfg.goal.threshold)
+    if cfg.fine_map.enabled:  # the BCs from the fine map: the PC -> BC product not needed
+        return fine_bc_recall(conn, sim, positions), _recall(conn, sim, positions, [goal])[0]
+    bc, goal_fire = _recall(conn, sim, positions, [("pc_bc", cfg.border.threshold), goal])
+    return bc, goal_fire
 
 
 def place_fields(
