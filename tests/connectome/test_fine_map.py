@@ -89,6 +89,55 @@ def test_walls_seen_are_held_and_recalled_blind_as_lines():
     assert np.array_equal(recalled, fm_recall_check(conn, brain, poses[::20, :2]))
 
 
+def _box_walk_map(fine: dict):
+    """The map held after the south-wall walk of the test above, as (x, y) of held cells
+    on the 7 m torus round the box, and each one's distance to the nearest wall."""
+    conn = Connectome({"fine_map": {"enabled": True, **fine}})
+    brain = Brain(conn, backend="numba", seed=0)
+    box, start = Box(0.0, 0.0, 4.0, 2.0), (0.8, 0.3, 0.0)
+    vs, ws = segments_odometry([(0.0, 2.0), (180.0, 2.0), (0.0, 0.0)], dt=conn.config.dt,
+                               v=0.2, turn_deg_per_tick=1.0)  # fmt: skip
+    poses = integrate(start, vs, ws, dt=conn.config.dt)
+    brain.reset(heading_deg=start[2], position=start[:2])
+    _drive(brain, box, poses, vs, ws, vision=True, record=())
+    g = brain.sim.built.map_block("fine_map")
+    held = np.argwhere(g >= conn.config.fine_map.recall)
+    x, y = ((fm.cell_centre(conn.config, held) + 3.5) % 7.0 - 3.5).T
+    d = np.minimum.reduce([np.abs(y), np.abs(y - 2.0), np.abs(x), np.abs(x - 4.0)])
+    inside = (x > 0) & (x < 4) & (y > 0) & (y < 2)
+    return d, inside, g
+
+
+def test_carving_clears_the_cells_the_camera_saw_through():
+    """With ``carve`` the bins each ray crossed just before its wall point are cleared: the
+    cells one rounding put on the free side of a wall (a cell or more from it) go, the
+    wall's own cells stay."""
+    cell = Connectome().config.fine_map.cell_m
+    d0, in0, g0 = _box_walk_map({"carve": 0})
+    d3, in3, g3 = _box_walk_map({})  # the default: carve 3, B 0.5
+    stray0, stray3 = (in0 & (d0 >= cell / 2)).sum(), (in3 & (d3 >= cell / 2)).sum()
+    assert stray0 >= 10 and stray3 <= 0.2 * stray0
+    assert (d3 < cell / 2).sum() >= 0.85 * (d0 < cell / 2).sum()
+    assert set(np.unique(g0)) <= {0.0, 1.0} and ((g3 > 0) & (g3 < 1)).any()  # B = 0.5
+
+
+def test_the_carve_tables_point_at_the_cells_before_each_wall_point():
+    """Table ``j`` sends the wall point of range bin ``k`` to the teach cell of bin ``k - j``
+    on the same ray (same offset and head direction), none below bin 0."""
+    conn = Connectome({"fine_map": {"enabled": True, "carve": 3}})
+    cfg = conn.config
+    table, _ = fm.teach_table(cfg)
+    n_k = fm.wall_point_bins(cfg)
+    tabs = fm.carve_tables(cfg)
+    assert len(tabs) == 3 and all(t.shape == table.shape for t in tabs)
+    for h, o, k in ((0, 0, 10), (123, 30, 39), (359, 58, 2)):
+        for j, t in enumerate(tabs, start=1):
+            want = table[h, o * n_k + k - j] if k >= j else -1
+            assert t[h, o * n_k + k] == want
+    names = set(conn.network.conjunctions)
+    assert {"fclear_from_fwp1", "fclear_from_fwp3"} <= names and "fclear_from_fwp4" not in names
+
+
 def fm_recall_check(conn, brain, pts):
     """The fine recall computed from its definition, cell by cell (for the test above)."""
     g = brain.sim.built.map_block("fine_map") >= conn.config.fine_map.recall
@@ -122,6 +171,10 @@ def test_with_vision_the_network_is_the_paper_s():
 def test_bad_settings_are_refused():
     with pytest.raises(ValidationError, match="cell_m: must be 0.025, 0.05 or 0.1"):
         Connectome({"fine_map": {"enabled": True, "cell_m": 0.03}})
+    with pytest.raises(ValidationError, match="carve"):
+        Connectome({"fine_map": {"enabled": True, "carve": -1}})
+    with pytest.raises(ValidationError, match="B"):
+        Connectome({"fine_map": {"enabled": True, "carve": 3, "B": 0.0}})
     cfg = Connectome().config
     four = replace(cfg, grid=replace(cfg.grid, spacings=(0.25, 0.7, 2.0, 7.0, 35.0)),
                    fine_map=replace(cfg.fine_map, enabled=True))  # fmt: skip

@@ -100,6 +100,56 @@ def test_a_map_is_read_and_written_round_the_position_as_defined(backend, teach_
     assert read_some > 20 and 0 < g.min() < g.max() < 1  # read often, written unevenly
 
 
+def _clear_net(B: float) -> Network:
+    net = Network()
+    for name, size in (("x", 7), ("y", 6), ("teach", 15), ("clear", 15)):
+        net.add(Population(name, size, threshold=0.5, input_port=True))
+    net.add(_unit("read", 15))
+    net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
+                      clear="clear", B=B))  # fmt: skip
+    return net
+
+
+@pytest.mark.parametrize("B", [0.25, 1.0])
+def test_a_clear_depresses_its_cells_before_the_teach_potentiates(backend, B):
+    """``clear`` spikes take ``B`` of each cell's weight away (toward 0), before the same
+    tick's teach spikes: a cell cleared and taught in one tick ends taught."""
+    rng = np.random.default_rng(5)
+    sim = Simulator(_clear_net(B), backend=backend)
+    g, n = np.zeros((7, 6)), {"cleared": 0, "both": 0}
+    for t in range(80):
+        jx = rng.choice(7, size=rng.choice([0, 1, 1, 2]), replace=False)
+        jy = rng.choice(6, size=rng.choice([0, 1, 1, 2]), replace=False)
+        teach = np.flatnonzero(rng.random(15) < 0.3)
+        clear = np.flatnonzero(rng.random(15) < 0.4)
+        sim.step({"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
+                  "teach": np.isin(np.arange(15), teach) * 1.0,
+                  "clear": np.isin(np.arange(15), clear) * 1.0})  # fmt: skip
+        before = g.copy()
+        for o in clear:  # the definition: clear spike after spike, then the teach
+            ox, oy = divmod(int(o), 5)
+            for x in np.sort(jx):
+                for y in np.sort(jy):
+                    c = (x + ox - 1) % 7, (y + oy - 2) % 6
+                    g[c] += B * (0.0 - g[c])
+                    g[c] = 0.0 if g[c] < 1e-12 else g[c]  # the trace floor
+        cleared = g < before
+        _reference_step(g, np.sort(jx), np.sort(jy), teach, (3, 5), 2.0, 0.5)
+        n["cleared"] += int((cleared & (g < before)).sum())
+        n["both"] += int((cleared & (g > before)).sum())
+        assert np.array_equal(sim.built.map_block("g"), g), t
+    assert n["cleared"] > 10 and n["both"] > 0  # both paths were taken
+    # cleared again and again, a weight ends at 0 (below the trace floor), not a denormal
+    sim = Simulator(_clear_net(0.5), backend=backend)
+    at = {"x": np.eye(7)[3], "y": np.eye(6)[2]}
+    sim.step({**at, "teach": np.eye(15)[7], "clear": np.zeros(15)})
+    assert sim.built.map_block("g")[3, 2] == 0.5
+    for k in range(60):
+        sim.step({**at, "teach": np.zeros(15), "clear": np.eye(15)[7]})
+        w = sim.built.map_block("g")[3, 2]
+        assert w == (0.5 ** (k + 2) if 0.5 ** (k + 2) >= 1e-12 else 0.0), k
+
+
 def test_a_wall_written_from_one_place_is_read_from_another():
     """The map is the world's, not the place's: a cell taught at offset (+1, +2) from
     (2, 1) lies at offset (+2, +1) from (1, 2) and (-2, +3) from (5, 0); one taught at
@@ -160,6 +210,10 @@ def test_bad_maps_and_conjunctions_are_refused_naming_the_field():
         net.add(MapMemory("h", "read", "y", "x", "teach", (7, 6), (3, 5)))
     with pytest.raises(ValidationError, match="A must be <= 1"):
         MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), A=2.0)
+    with pytest.raises(ValidationError, match="B must be <= 1"):
+        MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), clear="teach", B=1.5)
+    with pytest.raises(ValidationError, match="clear 'x' has 7 neurons; it needs 15"):
+        net.add(MapMemory("h", "read", "x", "y", "teach", (7, 6), (3, 5), clear="x"))
     with pytest.raises(ValidationError, match=r"table shape \(6, 7\) must be \(b_pre 'y' 6, "):
         net.add(Conjunction("c", "read", "y", "y", np.zeros((6, 7), int)))
     with pytest.raises(ValidationError, match="table value 15 is out of range for post"):

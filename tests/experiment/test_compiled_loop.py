@@ -81,6 +81,31 @@ def test_compiled_loop_equals_the_python_loop(tmp_path, protocol, read_datasets)
         assert data.ray_angles_deg.size == 64 and abs(data.ray_angles_deg[-1] - 29.0) < 1e-9
 
 
+def test_compiled_loop_equals_the_python_loop_with_the_carved_fine_map(tmp_path, read_datasets):
+    """The fine map with its free bins (``fine_map.carve``): the compiled loop's encoder
+    writes the same ``fwf`` currents as the Python one, so the same map and run."""
+    from gridbot.connectome.config import ConnectomeConfig
+
+    cfg = ConnectomeConfig.from_dict({"fine_map": {"enabled": True, "carve": 3, "B": 0.5}})
+    maps, reps = {}, {}
+    for loop in ("python", "compiled"):
+        p = Protocol(stages=STAGES, checkpoint_every_s=3.0, loop=loop)
+        run = Run(tmp_path / loop, Maze.default(), p, 2, cfg, progress=False)
+        reps[loop] = run.execute()
+        for k in TIMING:
+            reps[loop].pop(k)
+        from gridbot.experiment.runfolder.rundata import RunData
+
+        maps[loop] = RunData(tmp_path / loop).brain.sim.built.map_block("fine_map").copy()
+    assert reps["compiled"] == reps["python"]
+    assert np.array_equal(maps["compiled"], maps["python"])
+    assert (maps["python"] > 0).sum() > 50 and ((maps["python"] > 0) & (maps["python"] < 1)).any()
+    a = read_datasets(tmp_path / "python" / "recording.h5")
+    b = read_datasets(tmp_path / "compiled" / "recording.h5")
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
 def test_compiled_loop_needs_the_numba_backend():
     from gridbot.errors import ValidationError
 

@@ -3,7 +3,6 @@ every metric pinned on synthetic maps and paths with known answers (an oracle ma
 on, all off, a one-cell shift, a goal cell firing everywhere, a robot that never moves)."""
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ from gridbot.world import Maze
 
 def test_report_figures_are_shares_or_null(finished_run):
     rep = json.loads((finished_run / "report.json").read_text())
-    assert rep["report_version"] == REPORT_VERSION == 14
+    assert rep["report_version"] == REPORT_VERSION == 15
     assert all(st["heading_corrections"] is None for st in rep["stages"])  # no anchoring
     assert all(st["position_corrections"] is None for st in rep["stages"])
     shares = [rep[k] for k in ("coverage", "coverage_pc0", "coverage_pc1", "coverage_near",
@@ -234,4 +233,5 @@ def test_a_robot_that_never_moves_is_never_sampled_and_scores_null():
     assert all(s[4] for s in c.blind_samples)  # each taken in contact
     assert metrics.in_contact_share(c.blind_samples) == 1.0
     tp, fp = c.blind_tp, c.blind_fp
-    assert fp == 0 and tp == len(c.blind_samples) * math.ceil(58 / 10)  # 6-7 bins seen
+    # rays at -29 ... 29 deg: the 7 bins centred on -30, -20, ... 30 deg
+    assert fp == 0 and tp == len(c.blind_samples) * 7

@@ -40,9 +40,27 @@ def test_true_borders_in_a_corridor_of_known_width():
     maze = Maze.default()
     s = maze.start
     near = true_border_directions(maze, [[s.x, s.y]], 36, 0.4)[0]
-    dist = ray_distances(maze, [[s.x, s.y]], np.radians(np.arange(36) * 10 + 5))[0]
+    dist = ray_distances(maze, [[s.x, s.y]], np.radians(np.arange(36) * 10.0))[0]
     # each 10-degree bin is near iff some ray in it is closer than 0.4 m; check the centre ray
     assert near[dist < 0.39].all()
+
+
+def test_the_true_border_bins_are_the_border_cells_own():
+    """Bin d holds the directions the network pools into BC d (``sensory.sector_members``:
+    each 1-degree allocentric cell joins the BC whose direction is nearest), so the truth
+    is a wall within the band on some ray of those cells; the bins of report v14 (from 10 d
+    to 10 d + 10) differ from it."""
+    from gridbot.connectome.sensory import sector_members
+
+    maze = Maze.default()
+    pts = np.random.default_rng(4).uniform([-2.9, 0.1], [2.9, 4.8], size=(400, 2))
+    truth = true_border_directions(maze, pts, 36, 0.35)
+    rays = np.radians(np.arange(360) + 0.5)  # a ray through each 1-degree cell
+    near = ray_distances(maze, pts, rays, max_range=0.35) < 0.35
+    pooled = (near @ sector_members(360, 36)) > 0
+    assert truth.sum() > 500 and np.array_equal(truth, pooled)
+    old = near.reshape(-1, 36, 10).any(axis=2)  # the bins from 10 d to 10 d + 10
+    assert not np.array_equal(old, pooled)
 
 
 def test_blind_path_map_scores_the_fired_bcs_against_the_walls_there():

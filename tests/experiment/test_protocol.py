@@ -154,6 +154,11 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     del saved["connectome"]["goal"]["pairing"]
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
     assert RunData(tmp_path / "ideal").connectome_config.goal.pairing == "any"
+    # ... and a fine map of before report v15 (no fine_map.carve) did not carve
+    assert saved["connectome"]["fine_map"]["carve"] == 3  # recorded (the default)
+    saved["connectome"]["fine_map"] = {"enabled": True, "shrink": 0.3}
+    (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
+    assert RunData(tmp_path / "ideal").connectome_config.fine_map.carve == 0
     # a folder of before (no connectome section) ran the four modules, the token port
     del saved["connectome"]
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))

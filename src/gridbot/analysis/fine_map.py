@@ -208,7 +208,8 @@ def recall(
     fallback_m: float | None = None,
 ) -> np.ndarray:
     """``(N, n_bins)`` bool: the BC directions recalled at ``points`` ``(N, 2)`` where
-    the PCs ``fire`` ``(N, n_pc)``: bin ``d`` (``[d, d + 1) * 360 / n_bins`` degrees) is
+    the PCs ``fire`` ``(N, n_pc)``: bin ``d`` (``[d - 1/2, d + 1/2) * 360 / n_bins``
+    degrees, centred on BC ``d``'s direction as the report's truth) is
     recalled when a point held by a firing PC lies nearer than ``near`` in it. With
     ``coarse`` ``(N, n_bins)`` and ``fallback_m``, a bin in which no point of a firing
     PC lies within ``fallback_m`` takes ``coarse``'s value (the PC -> BC recall);
@@ -233,8 +234,8 @@ def recall(
             held = (fp[i] & mp[u]).any(axis=1)  # some PC firing at x holds the point
             i, u, dist = i[held], u[held], dist[held]
             rel = memory.points[u] - points[i]
-            b = np.floor(np.arctan2(rel[:, 1], rel[:, 0]) % (2 * np.pi) / width).astype(int)
-            b = np.minimum(b, n_bins - 1)
+            ang = (np.arctan2(rel[:, 1], rel[:, 0]) + width / 2) % (2 * np.pi)
+            b = np.minimum(np.floor(ang / width).astype(int), n_bins - 1)
             close = dist < near
             out[i[close], b[close]] = True
             known[i, b] = True

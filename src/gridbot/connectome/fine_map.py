@@ -24,8 +24,13 @@ view moving with path integration).
   range in cells): ``Conjunction(fwp, hdc)``, the point's allocentric cell: offset
   ``o`` at distance ``(k + 1/2) cell_m`` seen at head direction ``h`` lies at
   ``round((k + 1/2) (cos, sin)(h + o))`` cells from the robot's.
+- ``fclear`` (``carve`` > 0; a window as ``fteach``): ``carve`` more conjunctions of
+  ``fwp`` and ``hdc``, the ``j``-th mapping a wall point to the cell ``j`` range bins
+  nearer on its ray: the cells the camera saw through just before the wall.
 - ``fine_map`` (a ``MapMemory``, 7 m x 7 m of ``cell_m`` cells, a torus as the grid
-  code): taught by ``fteach`` at the position ``(fx, fy)``; it reads the window of
+  code): taught by ``fteach`` at the position ``(fx, fy)``, and with ``carve`` cleared
+  first by ``fclear`` (LTD: ``B`` of the weight), so a cell written by one sighting's
+  rounding and seen through by the next does not stay a wall; it reads the window of
   ``(2J + 1)^2`` cells round the robot's (``J`` the near band in cells), pooled by
   direction into
 - ``fbc`` (the BC directions): window cell ``o`` counts for direction ``d`` when some
@@ -58,8 +63,8 @@ from gridbot.errors import ValidationError
 if TYPE_CHECKING:
     from gridbot.connectome.config import ConnectomeConfig
 
-__all__ = ["FineMapConfig", "add_fine_map", "cell_centre", "position_cells", "read_sectors",
-           "teach_table", "wall_point_bins"]  # fmt: skip
+__all__ = ["FineMapConfig", "add_fine_map", "carve_tables", "cell_centre", "position_cells",
+           "read_sectors", "teach_table", "wall_point_bins"]  # fmt: skip
 
 #: the GC modules the position code is made of (spacing in metres: their 10 columns)
 MODULES = (0.25, 1.0, 7.0)
@@ -166,6 +171,22 @@ def teach_table(cfg: ConnectomeConfig) -> tuple[np.ndarray, int]:
     return table.reshape(hdc.size, off.size * n_k), K
 
 
+def carve_tables(cfg: ConnectomeConfig) -> list[np.ndarray]:
+    """``fine_map.carve`` tables like :func:`teach_table`'s: table ``j`` (1, 2, ...) maps
+    the wall point in range bin ``k`` to the teach-window cell of bin ``k - j`` on the same
+    ray (-1 below bin 0): the cells the ray crossed just before the wall."""
+    table, _ = teach_table(cfg)
+    n_k = wall_point_bins(cfg)
+    t = table.reshape(table.shape[0], -1, n_k)
+    out = []
+    for j in range(1, cfg.fine_map.carve + 1):
+        tj = np.full_like(t, -1)
+        if j < n_k:
+            tj[:, :, j:] = t[:, :, :-j]
+        out.append(tj.reshape(table.shape))
+    return out
+
+
 def read_sectors(cfg: ConnectomeConfig) -> tuple[np.ndarray, int]:
     """``(members (window cells, n_bc) 0/1, J)``: the BC directions each read-window cell
     covers (:class:`FineMapConfig` ``shrink``) within the near band."""
@@ -208,9 +229,15 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
     members, J = read_sectors(cfg)
     rw = 2 * J + 1
     n = int(round(SPAN / f.cell_m))
+    clear = None
+    if f.carve:  # the bins each ray saw through before its wall point: cleared
+        net.add(threshold_unit("fclear", tw * tw, dt))
+        for j, tab in enumerate(carve_tables(cfg), start=1):
+            net.add(Conjunction(f"fclear_from_fwp{j}", "fclear", "fwp", "hdc", tab))
+        clear = "fclear"
     net.add(threshold_unit("fbc", cfg.border.n_directions, dt, threshold=f.recall))
     net.add(MapMemory("fine_map", "fbc", fx, fy, "fteach", (n, n), (rw, rw), (tw, tw),
-                      A=f.A, gate="seeing", pool=members))  # fmt: skip
+                      A=f.A, gate="seeing", pool=members, clear=clear, B=f.B))  # fmt: skip
     bt = cfg.border.threshold
     net.add(Population("fblind", 1, tau_m=dt, threshold=0.5, reset="zero", leak=True,
                        bias=1.0))  # fmt: skip
@@ -218,4 +245,5 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(Projection("fblind_bc", "fblind", "bc", HOLD * bt, sign="inh"))
     net.add(Projection("fbc_bc", "fbc", "bc", np.eye(cfg.border.n_directions) * (2 + HOLD) * bt))
     cols = [f"fcol{m:g}_{a}".replace(".", "") for m in MODULES for a in ("x", "y")]
-    return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", "fbc", "fblind"]
+    carved = ["fclear"] if f.carve else []
+    return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", *carved, "fbc", "fblind"]

@@ -22,7 +22,10 @@ class FineMapConfig(_Section):
     cells of the 0.25 m module). teach_range_m: the farthest wall point written (m).
     shrink: a held cell counts as its square shrunk by this factor about its centre
     (which BC sectors it covers from the robot's cell). A: the map's learning rate (a
-    cell seen once holds A; recall needs ``recall`` of it).
+    cell seen once holds A; recall needs ``recall`` of it). carve: the range bins before
+    each wall point that the ray saw through (``fclear``), cleared in the map by ``B`` of
+    their weight before the wall points are written (0: none, the map of report v14; 3
+    and 0.5, the default: a cell goes after two clears without a sighting between).
     """
 
     enabled: bool = False
@@ -31,12 +34,16 @@ class FineMapConfig(_Section):
     shrink: float = 0.3
     A: float = 1.0
     recall: float = 0.5
+    carve: int = 3
+    B: float = 0.5
     _checks = (
         ("cell_m", POS),
         ("teach_range_m", POS),
         ("shrink", {"low": 0, "high": 1}),
         ("A", {"low": 0, "open_low": True, "high": 1}),
         ("recall", {"low": 0, "open_low": True, "high": 1}),
+        ("carve", {"low": 0, "integer": True}),
+        ("B", {"low": 0, "open_low": True, "high": 1}),
     )
 
     def _extra(self) -> None:

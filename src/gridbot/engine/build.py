@@ -243,10 +243,11 @@ def build(network: Network) -> Built:
         cx, cy = map_ch[g.name]
         map_rows.append((cx, cy, *g.shape, *g.window, o_w + map_starts[g.name], pop_off[g.post],
                          pop_off[g.teach], order.index(g.teach),
-                         fput([g.weight, g.A, g.wmax]), *g.teach_window,
+                         fput([g.weight, g.A, g.wmax, g.B]), *g.teach_window,
                          pop_off[g.gate] if g.gate is not None else -1,
-                         *_pool_rows(g), o_mci.get(g.name, -1),
-                         o_mcf.get(g.name, -1)))  # fmt: skip
+                         *_pool_rows(g), o_mci.get(g.name, -1), o_mcf.get(g.name, -1),
+                         pop_off[g.clear] if g.clear is not None else -1,
+                         order.index(g.clear) if g.clear is not None else -1))  # fmt: skip
     head[L.H_MAP] = iput(map_rows) if map_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:

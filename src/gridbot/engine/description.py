@@ -347,7 +347,10 @@ class Network:
         elif isinstance(obj, MapMemory):
             self._check_unique(obj.name)
             sizes = [("x_pre", obj.shape[0]), ("y_pre", obj.shape[1]), ("post", obj.size),
-                     ("teach", obj.teach_size)] + ([("gate", 1)] if obj.gate else [])  # fmt: skip
+                     ("teach", obj.teach_size)]  # fmt: skip
+            sizes += ([("gate", 1)] if obj.gate else []) + (
+                [("clear", obj.teach_size)] if obj.clear else []
+            )
             for fld, want in sizes:
                 pop = self._pop(obj, fld, getattr(obj, fld))
                 if pop.size != want:

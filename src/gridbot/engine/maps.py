@@ -77,6 +77,10 @@ class MapMemory:
     - Write, at the end of each tick: for every ``teach`` spike ``o`` (ascending) and
       active position ``(jx, jy)``: ``g[cell] += A * (wmax - g[cell])`` (eq. 3's soft
       bound, the pre trace being the position cell's spike).
+    - ``clear`` (optional, a window of ``teach_window`` cells laid out as ``teach``):
+      before the teach spikes, for every ``clear`` spike ``o`` (ascending) and active
+      position: ``g[cell] += B * (0 - g[cell])`` (depression toward 0, e.g. the cells a
+      sensor saw through), so that a cell both cleared and taught in one tick ends taught.
 
     Every pair of a position cell and a window cell has its synapse; the pairs that point
     at one map cell share one weight (the teacher potentiates them together), so the
@@ -98,6 +102,8 @@ class MapMemory:
     sign: Sign = "exc"
     gate: str | None = None
     pool: np.ndarray | None = None
+    clear: str | None = None
+    B: float = 1.0
 
     def __post_init__(self) -> None:
         check_name("MapMemory", self.name)
@@ -132,7 +138,10 @@ class MapMemory:
         if self.A > 1:
             raise ValidationError(f"{w}: A must be <= 1 so g never passes wmax (got {self.A})")
         check_number(f"{w}: wmax", self.wmax, low=0, low_open=True)
-        for fld in ("weight", "A", "wmax"):
+        check_number(f"{w}: B", self.B, low=0, low_open=True)
+        if self.B > 1:
+            raise ValidationError(f"{w}: B must be <= 1 so g never passes 0 (got {self.B})")
+        for fld in ("weight", "A", "wmax", "B"):
             object.__setattr__(self, fld, float(getattr(self, fld)))
         check_choice(f"{w}: sign", self.sign, ("exc", "inh"))
 

@@ -69,10 +69,13 @@ def _map_read(fb, ib, c, moff, nx, ny, wx, wy, xx, lx, nx_act, xy, ly, ny_act, w
 
 
 @njit(cache=True, nogil=True)
-def _map_write(fb, ib, moff, nx, ny, wx, wy, lx, nx_act, ly, ny_act, spl, n_teach, A, wmax, ci):  # noqa: E501  # pragma: no cover
+def _map_write(fb, ib, moff, nx, ny, wx, wy, lx, nx_act, ly, ny_act, spl, n_teach, A, wmax, ci,
+               floor):  # fmt: skip  # pragma: no cover
     """The map's write (``description.MapMemory``): for each teach spike ``o`` (the list
     ``ib[spl:spl+n_teach]``, ascending) and active position ``(jx, jy)``, ``g += A * (wmax
-    - g)`` at the cell ``o`` lies at; the pooled read's cache (``ib[ci]``, -1: none) goes
+    - g)`` at the cell ``o`` lies at (a clear: ``A`` its ``B``, ``wmax`` 0, and a weight
+    left below ``floor``, the trace floor, is flushed to 0 as traces are: no denormals;
+    a teach passes ``floor`` 0); the pooled read's cache (``ib[ci]``, -1: none) goes
     stale."""
     if n_teach == 0 or nx_act == 0 or ny_act == 0:
         return
@@ -87,6 +90,8 @@ def _map_write(fb, ib, moff, nx, ny, wx, wy, lx, nx_act, ly, ny_act, spl, n_teac
             for t in range(ny_act):
                 i = row + (ib[ly + t] + oy - hy + ny) % ny
                 fb[i] += A * (wmax - fb[i])
+                if fb[i] < floor:
+                    fb[i] = 0.0
 
 
 @njit(cache=True, nogil=True)

@@ -147,10 +147,13 @@ class NumpyBackend:
                 int(v) for v in row[:14]
             )
             teach = slice(toff, toff + twx * twy)
+            coff = int(row[19])
+            clear = slice(coff, coff + twx * twy) if coff >= 0 else None
             maps.append(_Map(g_sign[q], cx, cy, chans[cx].x, chans[cy].x,
                              fb[moff : moff + nx * ny].reshape(nx, ny), (wx, wy), teach,
                              *(float(v) for v in fm[fo : fo + 3]), (twx, twy), gate,
-                             list(built.network.maps.values())[q].pool))  # fmt: skip
+                             list(built.network.maps.values())[q].pool, clear,
+                             float(fm[fo + 3]), float(fm[B.F_FLOOR])))  # fmt: skip
         self.maps = maps
         plast = []
         ex, al = built.exists, built.allowed
@@ -398,7 +401,8 @@ class NumpyBackend:
                         ok = q.allowed[ix]
                         q.w[ix] = np.where(ok, upd, w)
                         q.exists[ix] |= ok
-        # (2b) the map memories' writes: this tick's teach spikes at this tick's position
+        # (2b) the map memories' writes: this tick's clear, then teach spikes at this
+        # tick's position
         for g in self.maps:
             map_write(g, self.nz, self.built.spiked)
         # (3) slow decay of plastic weights

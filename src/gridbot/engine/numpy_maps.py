@@ -48,6 +48,9 @@ class _Map:
     teach_window: tuple[int, int]
     gate: int  # the gate neuron (-1: none)
     pool: np.ndarray | None = None  # (window cells, post) or None
+    clear: slice | None = None  # the clear population's spikes (in ``spiked``) or None
+    B: float = 1.0
+    floor: float = 0.0  # the trace floor: a cleared weight below it is 0
 
     def cells(self, jx: int, jy: int) -> tuple[np.ndarray, np.ndarray]:
         """The map rows and columns of the window round position ``(jx, jy)``."""
@@ -92,9 +95,15 @@ def map_read(g: _Map, nz: list, spiked: np.ndarray) -> np.ndarray | None:
 
 
 def map_write(g: _Map, nz: list, spiked: np.ndarray) -> None:
-    """The map's write (``numba_ops._map_write``): teach spike after teach spike, each
-    at every active position; a cell met twice in a tick is updated twice, in order."""
-    teach = np.flatnonzero(spiked[g.teach])
+    """The map's write (``numba_ops._map_write``): the clear spikes (``g += B (0 - g)``),
+    then the teach spikes (``g += A (wmax - g)``), spike after spike, each at every
+    active position; a cell met twice in a tick is updated twice, in order."""
+    if g.clear is not None:  # a weight left below the trace floor is 0 (no denormals)
+        _write(g, nz, np.flatnonzero(spiked[g.clear]), g.B, 0.0, g.floor)
+    _write(g, nz, np.flatnonzero(spiked[g.teach]), g.A, g.wmax, 0.0)
+
+
+def _write(g: _Map, nz: list, teach: np.ndarray, A: float, target: float, floor: float) -> None:
     jxs, jys = nz[g.ch_x], nz[g.ch_y]
     if teach.size == 0 or jxs.size == 0 or jys.size == 0:
         return
@@ -113,4 +122,5 @@ def map_write(g: _Map, nz: list, spiked: np.ndarray) -> None:
     rank[order] = np.arange(sc.size) - start
     for k in range(int(rank.max()) + 1):
         i = cell[rank == k]
-        flat[i] = flat[i] + g.A * (g.wmax - flat[i])
+        new = flat[i] + A * (target - flat[i])
+        flat[i] = np.where(new < floor, 0.0, new)

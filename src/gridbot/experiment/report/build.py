@@ -33,8 +33,9 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: from places whose recalled borders block every direction (``jam_escapes`` per stage);
 #: 12 adds the load cell to the stall reflex (same fields); 13 adds the stall reflexes
 #: that escaped because their way back was blocked (``reflex_escapes``) and the blind
-#: reach not counting samples in contact with a wall (``reach_clear``) per stage
-REPORT_VERSION = 14
+#: reach not counting samples in contact with a wall (``reach_clear``) per stage; 15
+#: centres the true border bins on the BCs' directions (they were half a bin off)
+REPORT_VERSION = 15
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event

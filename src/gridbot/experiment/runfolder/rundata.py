@@ -113,7 +113,8 @@ class RunData(LearnedNetwork):
         # before, whenever it was not the default): a folder without a connectome section
         # ran the default of before, four GC modules, no gate, no anchoring (and no load
         # cell: a section without motor.load_threshold was written before report v12; one
-        # GDC per colour: a section without goal.pairing was written before report v13)
+        # GDC per colour: a section without goal.pairing was written before report v13; a
+        # fine map without fine_map.carve, before v15, did not carve)
         section = self.config.get("connectome")
         if section is None:
             section = {"grid": {"spacings": list(FOUR_MODULES)}, "anchoring": {"enabled": False}}
@@ -126,6 +127,9 @@ class RunData(LearnedNetwork):
         goal = section.get("goal") if isinstance(section.get("goal"), dict) else {}
         if "pairing" not in goal:  # written before report v13: one GDC per colour
             section = {**section, "goal": {**goal, "pairing": "any"}}
+        fine = section.get("fine_map") if isinstance(section.get("fine_map"), dict) else {}
+        if fine and "carve" not in fine:  # written before report v15: no carving
+            section = {**section, "fine_map": {**fine, "carve": 0}}
         return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property

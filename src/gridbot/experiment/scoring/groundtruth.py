@@ -87,10 +87,15 @@ def true_border_directions(
 ) -> np.ndarray:
     """``(N, n_directions)`` bool: a wall lies within ``near`` in that allocentric bin.
 
-    Bin ``d`` covers ``[d, d + 1) * 360 / n_directions`` degrees, like the border cells.
+    Bin ``d`` covers ``[d - 1/2, d + 1/2) * 360 / n_directions`` degrees: it is centred on
+    border cell ``d``'s direction (``Connectome.bc_deg``), as the network pools its 1°
+    allocentric cells into the BCs (``sensory.sector_members``). Report v14 and before
+    used ``[d, d + 1)``, half a bin off the cells it scored (docs/experiment.md, v15).
     """
     width = 2 * np.pi / n_directions
-    sub = (np.arange(n_directions * rays_per_direction) + 0.5) * (width / rays_per_direction)
+    sub = (np.arange(n_directions * rays_per_direction) + 0.5) * (
+        width / rays_per_direction
+    ) - width / 2
     dist = ray_distances(maze, points, sub, max_range=near)
     near_ray = dist < near
     return near_ray.reshape(len(near_ray), n_directions, rays_per_direction).any(axis=2)

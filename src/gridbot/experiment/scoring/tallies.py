@@ -95,13 +95,14 @@ def path_step(last: tuple | None, x: float, y: float) -> float:
 def _blind_agreement(heading_deg, ray_deg, scan, near_m, bc):  # pragma: no cover
     """``(tp, fp, fn)`` of the BC spikes ``bc`` against the walls the scan sees nearer
     than ``near_m``, over the BC directions the rays cover (10° bins of true heading +
-    ray angle)."""
+    ray angle, centred on the BCs' directions as ``groundtruth.true_border_directions``;
+    report v14 and before: from the BC's direction to the next)."""
     n = bc.size
     width = 360.0 / n
     seen = np.zeros(n, np.bool_)
     truth = np.zeros(n, np.bool_)
     for i in range(ray_deg.size):
-        b = int(((heading_deg + ray_deg[i]) % 360.0) // width) % n
+        b = int(((heading_deg + ray_deg[i] + width / 2) % 360.0) // width) % n
         seen[b] = True
         if scan[i] < near_m:
             truth[b] = True
