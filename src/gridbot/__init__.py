@@ -30,6 +30,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from gridbot._lazy import attach
+from gridbot._numba_cache import use_source_keyed_cache
+
+use_source_keyed_cache()  # before anything imports numba: a changed source compiles afresh
 
 __version__ = "0.1.0"
 
