@@ -280,13 +280,15 @@ def test_a_gated_map_reads_nothing_on_a_tick_its_gate_spiked(backend):
     assert np.array_equal(_current(sim, "read"), np.full(15, 2.0))
 
 
-def _pooled_net(pool: np.ndarray) -> Network:
+def _pooled_net(pool: np.ndarray, clear: bool = False) -> Network:
     net = _map_net()
     net.maps.pop("g")
     net.populations.pop("read")
     net.add(_unit("read", pool.shape[1]))
+    if clear:
+        net.add(Population("clear", 15, threshold=0.5, input_port=True))
     net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
-                      pool=pool))  # fmt: skip
+                      pool=pool, clear="clear" if clear else None, B=0.5))  # fmt: skip
     return net
 
 
@@ -355,3 +357,22 @@ def test_a_pooled_read_held_at_a_place_follows_every_change_of_the_map(tmp_path)
             s.step(i)
         assert np.array_equal(_current(sims[1], "read"), _current(ref, "read")), t
         assert np.array_equal(_current(again, "read"), _current(ref, "read")), t
+
+
+def test_a_pooled_read_held_at_a_place_follows_a_clear():
+    """A clear alone (no teach spike) changes the map too: the compiled read's cache must
+    go stale then as well, so both backends read the same every tick."""
+    rng = np.random.default_rng(11)
+    pool = (rng.random((15, 4)) < 0.6) * 1.0
+    sims = [Simulator(_pooled_net(pool, clear=True), backend=b) for b in ("numpy", "numba")]
+    at = {"x": np.eye(7)[3], "y": np.eye(6)[2]}
+    cleared = 0
+    for t in range(60):  # one place throughout; teach once, then clears 1 tick in 4
+        teach = np.ones(15) if t == 0 else np.zeros(15)
+        clear = (rng.random(15) < 0.5) * 1.0 if t % 4 == 3 else np.zeros(15)
+        before = sims[1].built.map_block("g").copy()
+        for s in sims:
+            s.step({**at, "teach": teach, "clear": clear})
+        cleared += int((sims[1].built.map_block("g") < before).any())
+        assert np.array_equal(_current(sims[1], "read"), _current(sims[0], "read")), t
+    assert cleared >= 10 and _current(sims[0], "read").any()

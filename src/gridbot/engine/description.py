@@ -348,9 +348,10 @@ class Network:
             self._check_unique(obj.name)
             sizes = [("x_pre", obj.shape[0]), ("y_pre", obj.shape[1]), ("post", obj.size),
                      ("teach", obj.teach_size)]  # fmt: skip
-            sizes += ([("gate", 1)] if obj.gate else []) + (
-                [("clear", obj.teach_size)] if obj.clear else []
-            )
+            if obj.gate:
+                sizes.append(("gate", 1))
+            if obj.clear:
+                sizes.append(("clear", obj.teach_size))
             for fld, want in sizes:
                 pop = self._pop(obj, fld, getattr(obj, fld))
                 if pop.size != want:

@@ -270,16 +270,17 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
         g = im[H_MAP] + q * MAP_W
         lx = o_nzl + im[im[H_CH] + im[g] * CH_W + 3] - o_x
         ly = o_nzl + im[im[H_CH] + im[g + 1] * CH_W + 3] - o_x
-        fo = im[g + 10]
-        if im[g + 20] >= 0:  # the clear spikes first: g += B (0 - g)
-            _map_write(fb, ib, im[g + 6], im[g + 2], im[g + 3], im[g + 11], im[g + 12], lx,
-                       ib[o_nzc + im[g]], ly, ib[o_nzc + im[g + 1]],
-                       o_hlst + now * N + im[g + 19], ib[o_hcnt + now * P + im[g + 20]],
-                       fm[fo + 3], 0.0, im[g + 17], floor)  # fmt: skip
-        _map_write(fb, ib, im[g + 6], im[g + 2], im[g + 3], im[g + 11], im[g + 12], lx,
-                   ib[o_nzc + im[g]], ly, ib[o_nzc + im[g + 1]], o_hlst + now * N + im[g + 8],
-                   ib[o_hcnt + now * P + im[g + 9]], fm[fo + 1], fm[fo + 2],
-                   im[g + 17], 0.0)  # fmt: skip
+        fo, nxa, nya = im[g + 10], ib[o_nzc + im[g]], ib[o_nzc + im[g + 1]]
+        mo, mnx, mny, mci = im[g + 6], im[g + 2], im[g + 3], im[g + 17]
+        twx, twy = im[g + 11], im[g + 12]
+        spl0 = o_hlst + now * N  # this tick's spike lists
+        if im[g + 20] >= 0:  # the clear spikes first: g += B (0 - g), flushed below floor
+            _map_write(fb, ib, mo, mnx, mny, twx, twy, lx, nxa, ly, nya, spl0 + im[g + 19],
+                       ib[o_hcnt + now * P + im[g + 20]], fm[fo + 3], 0.0, mci,
+                       floor)  # fmt: skip
+        _map_write(fb, ib, mo, mnx, mny, twx, twy, lx, nxa, ly, nya, spl0 + im[g + 8],
+                   ib[o_hcnt + now * P + im[g + 9]], fm[fo + 1], fm[fo + 2], mci,
+                   0.0)  # fmt: skip
     # (3) slow decay of plastic weights
     for q in range(im[H_NPL]):
         f = fm[im[H_FPL] + q * FPL_W + 2]
