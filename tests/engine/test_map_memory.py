@@ -376,3 +376,74 @@ def test_a_pooled_read_held_at_a_place_follows_a_clear():
         cleared += int((sims[1].built.map_block("g") < before).any())
         assert np.array_equal(_current(sims[1], "read"), _current(sims[0], "read")), t
     assert cleared >= 10 and _current(sims[0], "read").any()
+
+
+#: the probe's shifts (none, one cell each way along x and y) and a comparator's weights
+SHIFTS = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1]])
+CMP = np.array([[-1.0, -1.0, -1.0, -1.0], [1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 1.0, 0],
+                [0, 0, 0, 1.0]])  # fmt: skip
+
+
+def _probe_net() -> Network:
+    net = Network()
+    for name, size in (("x", 7), ("y", 6), ("teach", 15), ("probe", 15)):
+        net.add(Population(name, size, threshold=0.5, input_port=True))
+    net.add(_unit("read", 15))
+    net.add(_unit("cmp", 4))
+    net.add(MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), weight=2.0, A=0.5,
+                      probe="probe", probe_post="cmp", probe_shifts=SHIFTS,
+                      probe_weights=CMP))  # fmt: skip
+    return net
+
+
+def test_a_probe_reads_the_map_at_its_spikes_cells_shifted_before_the_write(backend):
+    """Post ``i`` of ``probe_post`` gets, for each probe spike and active position, the
+    map's weight at the spike's cell moved by each shift, times the position's trace and
+    that shift's weight for ``i``; the map as it was before this tick's teach. Checked
+    against a plain loop over the definition, with the map written as it goes."""
+    rng = np.random.default_rng(11)
+    sim = Simulator(_probe_net(), backend=backend)
+    g, seen = np.zeros((7, 6)), 0
+    for t in range(120):
+        jx = rng.choice(7, size=rng.choice([0, 1, 1, 2]), replace=False)
+        jy = rng.choice(6, size=rng.choice([0, 1, 1, 2]), replace=False)
+        teach = np.flatnonzero(rng.random(15) < 0.3)
+        probe = np.flatnonzero(rng.random(15) < 0.3)
+        sim.step({"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
+                  "teach": np.isin(np.arange(15), teach) * 1.0,
+                  "probe": np.isin(np.arange(15), probe) * 1.0})  # fmt: skip
+        want = np.zeros(4)
+        for o in probe:
+            ox, oy = divmod(int(o), 5)
+            for x in np.sort(jx):
+                for y in np.sort(jy):
+                    for (dx, dy), w in zip(SHIFTS, CMP, strict=True):
+                        want += g[(x + ox - 1 + dx) % 7, (y + oy - 2 + dy) % 6] * 2.0 * w
+        got = _current(sim, "cmp")
+        assert np.allclose(got, want, rtol=0, atol=1e-12), t
+        seen += bool(np.any(want != 0))
+        _reference_step(g, np.sort(jx), np.sort(jy), teach, (3, 5), 2.0, 0.5)
+        assert np.array_equal(sim.built.map_block("g"), g), t
+    assert seen > 30  # the probe met the map often
+
+
+def test_both_backends_give_the_probe_bit_for_bit():
+    rng = np.random.default_rng(4)
+    sims = [Simulator(_probe_net(), backend=b) for b in ("numpy", "numba")]
+    for _ in range(80):
+        i = {"x": (rng.random(7) < 0.3) * 1.0, "y": (rng.random(6) < 0.3) * 1.0,
+             "teach": (rng.random(15) < 0.3) * 1.0,
+             "probe": (rng.random(15) < 0.3) * 1.0}  # fmt: skip
+        for s in sims:
+            s.step(i)
+        assert np.array_equal(_current(sims[0], "cmp"), _current(sims[1], "cmp"))
+
+
+def test_a_probe_needs_all_its_fields_and_the_sizes():
+    with pytest.raises(ValidationError, match="probe_post, probe_shifts"):
+        MapMemory("g", "read", "x", "y", "teach", (7, 6), (3, 5), probe="probe")
+    net = _probe_net()
+    net.add(_unit("cmp3", 3))
+    with pytest.raises(ValidationError, match="probe_post 'cmp3' has 3 neurons; it needs 4"):
+        net.add(MapMemory("g2", "read", "x", "y", "teach", (7, 6), (3, 5), probe="probe",
+                          probe_post="cmp3", probe_shifts=SHIFTS, probe_weights=CMP))  # fmt: skip

@@ -129,7 +129,7 @@ def add_anchoring(net: Network, cfg: ConnectomeConfig) -> list[str]:
     names = ["wnb", "abn", "wom_count", "wom", "hd_cmp"]
     if a.boot_s > 0:
         names += ["wom_boot", "wom_boot_timer", "wom_boot_off"]
-    if a.position:
+    if a.position and not a.from_map:  # from the map: the fine map's probe (fine_map.py)
         names += add_wall_memory(net, cfg, EWD_SECTOR_DEG, wall_bins(cfg)[1])
     if not a.heading:  # the ablation: the compass compares but does not correct
         return names

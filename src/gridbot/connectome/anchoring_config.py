@@ -50,6 +50,11 @@ class AnchoringConfig(_Section):
     position_recall (the recalled weight a wall phase needs), position_window (the
     comparator's reach, cells of the 0.25 m module), position_imbalance, correction_m
     (charge per comparator spike, metres).
+    position_from: ``walls`` (the wall memory above) or ``map``: the seen wall points
+    matched against the fine map's cells (``gridbot.connectome.fine_map``, whose map is
+    then built even with ``fine_map.enabled: false``, without its blind recall), any wall
+    orientation; map_imbalance (by how much the map must hold what is seen better one cell
+    off than where the position says), map_correction_m (charge per spike, metres).
     """
 
     enabled: bool | str = AUTO
@@ -86,6 +91,9 @@ class AnchoringConfig(_Section):
     position_window: int = 2
     position_imbalance: float = 1.0
     correction_m: float = 0.0005
+    position_from: str = "walls"
+    map_imbalance: float = 2.0
+    map_correction_m: float = 0.0005
     _checks = (
         ("min_votes", {"low": 1, "integer": True}),
         ("span", {"low": 2, "integer": True}),
@@ -114,7 +122,14 @@ class AnchoringConfig(_Section):
         ("position_window", {"low": 1, "integer": True}),
         ("position_imbalance", POS),
         ("correction_m", POS),
+        ("map_imbalance", POS),
+        ("map_correction_m", POS),
     )
+
+    @property
+    def from_map(self) -> bool:
+        """Whether the position is corrected from the fine map's cells (on, position on)."""
+        return self.on and self.position and self.position_from == "map"
 
     @property
     def on(self) -> bool:
@@ -132,6 +147,11 @@ class AnchoringConfig(_Section):
             raise ConfigTypeError(
                 f"AnchoringConfig.enabled: must be true, false or 'auto' (got "
                 f"{self.enabled!r}); 'auto' is on with wheel odometry, off with ideal"
+            )
+        if self.position_from not in ("walls", "map"):
+            raise ConfigTypeError(
+                f"AnchoringConfig.position_from: 'walls' or 'map' (got "
+                f"{self.position_from!r}); 'map' matches what is seen against the fine map"
             )
         for name in ("heading", "position", "dense_links"):
             if not isinstance(getattr(self, name), bool):

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from gridbot.connectome.fine_map import wall_point_bins
+from gridbot.connectome.fine_map import map_built, wall_point_bins
 from gridbot.errors import ValidationError
 
 if TYPE_CHECKING:
@@ -88,7 +88,7 @@ class Encoder:
         self.colour_nearest = cfg.goal.pairing == "nearest"
         #: the fine map's wall-point port (``fine_map.enabled``): range bins per offset
         #: (0: no port) of ``fwp_cell`` metres, from the first band edge
-        self.fwp_bins = wall_point_bins(cfg) if cfg.fine_map.enabled else 0
+        self.fwp_bins = wall_point_bins(cfg) if map_built(cfg) else 0
         self.fwp_cell = cfg.fine_map.cell_m
         self.dt = cfg.dt
         self.delta = cfg.odometry.distance_per_spike

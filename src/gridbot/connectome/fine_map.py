@@ -63,8 +63,8 @@ from gridbot.errors import ValidationError
 if TYPE_CHECKING:
     from gridbot.connectome.config import ConnectomeConfig
 
-__all__ = ["FineMapConfig", "add_fine_map", "carve_tables", "cell_centre", "position_cells",
-           "read_sectors", "teach_table", "wall_point_bins"]  # fmt: skip
+__all__ = ["FineMapConfig", "add_fine_map", "carve_tables", "cell_centre", "map_built",
+           "position_cells", "read_sectors", "teach_table", "wall_point_bins"]  # fmt: skip
 
 #: the GC modules the position code is made of (spacing in metres: their 10 columns)
 MODULES = (0.25, 1.0, 7.0)
@@ -75,6 +75,20 @@ SPAN = 7.0
 HOLD = 40.0
 #: points per side sampled in a window cell's shrunk square (which BC sectors it covers)
 SAMPLES = 5
+
+
+#: the probe's shifts (map cells): none, then one cell each way along x and y
+PROBE_SHIFTS = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1]])
+#: ``fperr`` (x-, x+, y-, y+) from the probe: the map one cell off, against where the
+#: position says (row: shift, column: cell)
+PROBE_WEIGHTS = np.array([[-1.0, -1.0, -1.0, -1.0], [0, 1.0, 0, 0], [1.0, 0, 0, 0],
+                          [0, 0, 0, 1.0], [0, 0, 1.0, 0]])  # fmt: skip
+
+
+def map_built(cfg: ConnectomeConfig) -> bool:
+    """Whether the network holds the fine map: for its blind recall (``fine_map.enabled``)
+    or for the anchoring's position (``anchoring.position_from: map``)."""
+    return cfg.fine_map.enabled or cfg.anchoring.from_map
 
 
 def wall_point_bins(cfg: ConnectomeConfig) -> int:
@@ -208,11 +222,13 @@ def read_sectors(cfg: ConnectomeConfig) -> tuple[np.ndarray, int]:
 
 
 def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
-    """The fine map's cells (module docstring); nothing when ``fine_map.enabled`` is off."""
+    """The fine map's cells (module docstring); nothing unless :func:`map_built`. Without
+    ``fine_map.enabled`` (the anchoring's map alone) the blind recall is not built: the
+    map reads one cell into ``fread``, a cell nothing listens to."""
     f, dt = cfg.fine_map, cfg.dt
-    if not f.enabled:
+    if not map_built(cfg):
         return []
-    if not cfg.border.vision_overrides_recall:
+    if f.enabled and not cfg.border.vision_overrides_recall:
         raise ValidationError(
             "fine_map: needs border.vision_overrides_recall (the recall held off while "
             "seeing); set it to true, or fine_map.enabled: false"
@@ -230,20 +246,48 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
     rw = 2 * J + 1
     n = int(round(SPAN / f.cell_m))
     clear = None
-    if f.carve:  # the bins each ray saw through before its wall point: cleared
+    # the bins each ray saw through before its wall point: cleared (the recall's map only:
+    # the anchoring's probe alone matches against the uncarved map, whose grazing rays
+    # would otherwise wear the wall's own row away; docs/results.md)
+    if f.carve and f.enabled:
         net.add(threshold_unit("fclear", tw * tw, dt))
         for j, tab in enumerate(carve_tables(cfg), start=1):
             net.add(Conjunction(f"fclear_from_fwp{j}", "fclear", "fwp", "hdc", tab))
         clear = "fclear"
+    probe = {}
+    anchor = []
+    if cfg.anchoring.from_map:  # what is seen against the map, one cell off each way
+        a = cfg.anchoring
+        net.add(threshold_unit("fperr", 4, dt, threshold=a.map_imbalance))
+        probe = {"probe": "fteach", "probe_post": "fperr", "probe_shifts": PROBE_SHIFTS,
+                 "probe_weights": PROBE_WEIGHTS}  # fmt: skip
+        anchor = ["fperr"]
+    cols = [f"fcol{m:g}_{a}".replace(".", "") for m in MODULES for a in ("x", "y")]
+    carved = ["fclear"] if clear else []
+    if not f.enabled:
+        net.add(threshold_unit("fread", 1, dt))
+        net.add(MapMemory("fine_map", "fread", fx, fy, "fteach", (n, n), (1, 1), (tw, tw),
+                          A=f.A, gate="seeing", clear=clear, B=f.B, **probe))  # fmt: skip
+        _correct(net, cfg)
+        return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", *carved, "fread", *anchor]
     net.add(threshold_unit("fbc", cfg.border.n_directions, dt, threshold=f.recall))
     net.add(MapMemory("fine_map", "fbc", fx, fy, "fteach", (n, n), (rw, rw), (tw, tw),
-                      A=f.A, gate="seeing", pool=members, clear=clear, B=f.B))  # fmt: skip
+                      A=f.A, gate="seeing", pool=members, clear=clear, B=f.B,
+                      **probe))  # fmt: skip
+    if anchor:
+        _correct(net, cfg)
     bt = cfg.border.threshold
     net.add(Population("fblind", 1, tau_m=dt, threshold=0.5, reset="zero", leak=True,
                        bias=1.0))  # fmt: skip
     net.add(Projection("seeing_fblind", "seeing", "fblind", HOLD, sign="inh"))
     net.add(Projection("fblind_bc", "fblind", "bc", HOLD * bt, sign="inh"))
     net.add(Projection("fbc_bc", "fbc", "bc", np.eye(cfg.border.n_directions) * (2 + HOLD) * bt))
-    cols = [f"fcol{m:g}_{a}".replace(".", "") for m in MODULES for a in ("x", "y")]
-    carved = ["fclear"] if f.carve else []
-    return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", *carved, "fbc", "fblind"]
+    return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", *carved, "fbc", "fblind", *anchor]
+
+
+def _correct(net: Network, cfg: ConnectomeConfig) -> None:
+    """``fperr``'s spikes move every GC module: cells 0, 1 along x, 2, 3 along y."""
+    from gridbot.connectome.wall_memory import correct_position
+
+    for axis, first in (("x", 0), ("y", 2)):
+        correct_position(net, cfg, "fperr", axis, first, cfg.anchoring.map_correction_m)

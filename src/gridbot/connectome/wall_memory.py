@@ -84,8 +84,6 @@ def add_wall_memory(net: Network, cfg: ConnectomeConfig, sector_deg: float, n_db
     net.add(Population("theta", 1, tau_m=dt, threshold=0.5, reset="zero", leak=True, bias=1.0))
     net.add(Projection("theta_self", "theta", "theta", 1.0, delay=1, sign="inh"))
     names = ["ewd", "awd", "gcol_x", "gcol_y", "theta"]
-    widths = np.array(g.cell_widths)
-    L = widths.size
     p = np.arange(n)
     q = np.repeat(p, a.position_window)
     k = np.tile(np.arange(1, a.position_window + 1), n)
@@ -124,13 +122,23 @@ def add_wall_memory(net: Network, cfg: ConnectomeConfig, sector_deg: float, n_db
                              sign="inh"))  # fmt: skip
             names += [now, teach, mem]
         net.add(Projection(f"theta_{cmp}", "theta", cmp, np.full((1, 2), STRONG), sign="inh"))
-        # each spike: correction_m metres on every module's pair of this axis
-        same, other = np.zeros((2, 2 * L)), np.zeros((2, 2 * L))
-        for m in range(L):
-            c = a.correction_m / widths[m]
-            same[1, 2 * m], same[0, 2 * m + 1] = c, c  # + -> E (N) cell, - -> W (S) cell
-            other[1, 2 * m + 1], other[0, 2 * m] = c, c
-        net.add(Projection(f"{cmp}_gc", cmp, f"gc_v{axis}", same, delay=1))
-        net.add(Projection(f"{cmp}_gc_partner", cmp, f"gc_v{axis}", other, delay=1, sign="inh"))
+        correct_position(net, cfg, cmp, axis, 0, a.correction_m)
         names.append(cmp)
     return names
+
+
+def correct_position(net: Network, cfg: ConnectomeConfig, cmp: str, axis: str, first: int,
+                     metres: float) -> None:  # fmt: skip
+    """Cells ``first`` (-) and ``first + 1`` (+) of ``cmp`` move every GC module along
+    ``axis``: each spike ``metres`` of charge on the module's pair (``metres / cell
+    width``, d1), as a speed spike's; + to the E (N) cell and its partner held back."""
+    widths = np.array(cfg.grid.cell_widths)
+    L, n = widths.size, net.populations[cmp].size
+    same, other = np.zeros((n, 2 * L)), np.zeros((n, 2 * L))
+    for m in range(L):
+        c = metres / widths[m]
+        same[first + 1, 2 * m], same[first, 2 * m + 1] = c, c  # + -> E (N), - -> W (S)
+        other[first + 1, 2 * m + 1], other[first, 2 * m] = c, c
+    tag = "" if n == 2 else f"_{axis}"
+    net.add(Projection(f"{cmp}{tag}_gc", cmp, f"gc_v{axis}", same, delay=1))
+    net.add(Projection(f"{cmp}{tag}_gc_partner", cmp, f"gc_v{axis}", other, delay=1, sign="inh"))

@@ -183,6 +183,9 @@ def build(network: Network) -> Built:
         for q, g in enumerate(net.maps.values()):
             if g.post == name:
                 in_rows.append((3, 1 if g.sign == "exc" else -1, q))
+        for q, g in enumerate(net.maps.values()):
+            if g.probe_post == name:
+                in_rows.append((4, 1, q))
         z0 = len(zch_rows)
         zch_rows += [i for i, c in enumerate(channels) if c.pre == name and c.delay == 0]
         s0 = len(stl_rows)
@@ -238,6 +241,14 @@ def build(network: Network) -> Built:
         ptr = np.searchsorted(o, np.arange(g.pool.shape[0] + 1))
         return iput(ptr), iput(i if i.size else [0]), fput(g.pool[o, i] if i.size else [0.0])
 
+    def _probe_rows(g: MapMemory) -> tuple[int, ...]:
+        """The probe's neuron offset and index, shift count, shifts (imeta) and weights
+        (fmeta) offsets, post size; (-1, -1, 0, 0, 0, 0) without one."""
+        if g.probe is None:
+            return -1, -1, 0, 0, 0, 0
+        return (pop_off[g.probe], order.index(g.probe), g.probe_shifts.shape[0],
+                iput(g.probe_shifts), fput(g.probe_weights), g.probe_weights.shape[1])  # fmt: skip
+
     map_rows = []
     for g in net.maps.values():
         cx, cy = map_ch[g.name]
@@ -247,7 +258,8 @@ def build(network: Network) -> Built:
                          pop_off[g.gate] if g.gate is not None else -1,
                          *_pool_rows(g), o_mci.get(g.name, -1), o_mcf.get(g.name, -1),
                          pop_off[g.clear] if g.clear is not None else -1,
-                         order.index(g.clear) if g.clear is not None else -1))  # fmt: skip
+                         order.index(g.clear) if g.clear is not None else -1,
+                         *_probe_rows(g)))  # fmt: skip
     head[L.H_MAP] = iput(map_rows) if map_rows else ipos[0]
     pl_rows, fpl_rows = [], []
     for name in plastic:
@@ -319,7 +331,7 @@ def is_sparse(net: Network, name: str) -> bool:
     into = [c for c in net.conjunctions.values() if c.post == name]
     others = [p for p in net.projections.values() if p.post == name]
     others += [m for m in net.multiplies.values() if m.post == name]
-    others += [g for g in net.maps.values() if g.post == name]
+    others += [g for g in net.maps.values() if name in (g.post, g.probe_post)]
     return bool(into) and not others and all(c.sign == "exc" for c in into)
 
 
@@ -336,4 +348,5 @@ def incoming(built: Built, post: str) -> list[Projection | Multiply | Conjunctio
     their currents are added."""
     net = built.network
     tables = (net.projections, net.multiplies, net.conjunctions, net.maps)
-    return [item for t in tables for item in t.values() if item.post == post]
+    probes = [g for g in net.maps.values() if g.probe_post == post]
+    return [item for t in tables for item in t.values() if item.post == post] + probes

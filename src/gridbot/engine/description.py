@@ -352,6 +352,9 @@ class Network:
                 sizes.append(("gate", 1))
             if obj.clear:
                 sizes.append(("clear", obj.teach_size))
+            if obj.probe:
+                sizes += [("probe", obj.teach_size),
+                          ("probe_post", obj.probe_weights.shape[1])]  # fmt: skip
             for fld, want in sizes:
                 pop = self._pop(obj, fld, getattr(obj, fld))
                 if pop.size != want:

@@ -82,6 +82,15 @@ class MapMemory:
       position: ``g[cell] += B * (0 - g[cell])`` (depression toward 0, e.g. the cells a
       sensor saw through), so that a cell both cleared and taught in one tick ends taught.
 
+    - ``probe`` (optional, a window of ``teach_window`` cells laid out as ``teach``) into
+      ``probe_post``: each tick, for every ``probe`` spike ``o`` (ascending) and active
+      position, for each shift ``k`` of ``probe_shifts`` (``(k, 2)`` cells), post ``i``
+      gains ``(g[cell + shift_k] * f) * probe_weights[k, i]`` (``f`` as the read's), the
+      map as it was before this tick's write; not gated. With shifts 0 and one cell each
+      way and signed weights, ``probe_post`` compares how well what is seen now (the
+      probe spikes) lies on the map where the position says against one cell off: a
+      scan matcher in the map's own synapses.
+
     Every pair of a position cell and a window cell has its synapse; the pairs that point
     at one map cell share one weight (the teacher potentiates them together), so the
     map costs ``nx * ny`` weights, and a tick visits the window of the active position
@@ -104,10 +113,30 @@ class MapMemory:
     pool: np.ndarray | None = None
     clear: str | None = None
     B: float = 1.0
+    probe: str | None = None
+    probe_post: str | None = None
+    probe_shifts: np.ndarray | None = None
+    probe_weights: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         check_name("MapMemory", self.name)
         w = f"MapMemory {self.name!r}"
+        given = [f for f in ("probe", "probe_post", "probe_shifts", "probe_weights")
+                 if getattr(self, f) is not None]  # fmt: skip
+        if given and len(given) != 4:
+            raise ValidationError(f"{w}: a probe needs probe, probe_post, probe_shifts and "
+                                  f"probe_weights (got only {given})")  # fmt: skip
+        if given:
+            sh = frozen_array(self.probe_shifts, np.int64, f"{w}: probe_shifts")
+            pw = frozen_array(self.probe_weights, np.float64, f"{w}: probe_weights")
+            bad = sh.ndim != 2 or sh.shape[1] != 2 or pw.ndim != 2
+            if bad or pw.shape[0] != sh.shape[0]:
+                raise ValidationError(
+                    f"{w}: probe_shifts must be (k, 2) and probe_weights (k, probe_post.size) "
+                    f"(got {sh.shape}, {pw.shape})"
+                )
+            object.__setattr__(self, "probe_shifts", sh)
+            object.__setattr__(self, "probe_weights", pw)
         if self.pool is not None:
             pool = frozen_array(self.pool, np.float64, f"{w}: pool")
             if pool.ndim != 2 or np.any(pool < 0):

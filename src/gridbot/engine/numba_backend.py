@@ -64,6 +64,7 @@ from gridbot.engine.layout import (
 from gridbot.engine.numba_maps import (
     _conjunction,
     _map_pool,
+    _map_probe,
     _map_read,
     _map_write,
     _pool_cached,
@@ -205,6 +206,16 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
             elif kind == 3:
                 any_nz = _map_term(fb, ib, bb, im, fm, o_c, o_nzc, o_nzl, o_x, o_spk, idx,
                                    size)  # fmt: skip
+            elif kind == 4:  # the map's probe (what is seen against the map, shifted)
+                g = im[H_MAP] + idx * MAP_W
+                cx, cy = im[g], im[g + 1]
+                xx, xy = im[im[H_CH] + cx * CH_W + 3], im[im[H_CH] + cy * CH_W + 3]
+                any_nz = _map_probe(fb, ib, im, fm, o_c, im[g + 26], im[g + 6], im[g + 2],
+                                    im[g + 3], im[g + 11], im[g + 12], xx, o_nzl + xx - o_x,
+                                    ib[o_nzc + cx], xy, o_nzl + xy - o_x, ib[o_nzc + cy],
+                                    fm[im[g + 10]], o_hlst + now * N + im[g + 21],
+                                    ib[o_hcnt + now * P + im[g + 22]], im[g + 23],
+                                    im[g + 24], im[g + 25])  # fmt: skip
             else:
                 mrow = im[H_MULT] + idx * MULT_W
                 ca, cb, m = im[mrow], im[mrow + 1], im[mrow + 2]
@@ -313,6 +324,8 @@ def _awake(ib, bb, im, slot, row, o_nzc, o_nzl, o_x, o_reach, size):  # pragma: 
             if ib[o_nzc + im[crow]] > 0 and ib[o_nzc + im[crow + 1]] > 0:
                 return size
             continue
+        if kind == 4:  # a map probe: any post
+            return size
         if kind == 3:  # a map read: the whole window, when the position is active
             grow = im[H_MAP] + idx * MAP_W
             shut = im[grow + 13] >= 0 and bb[im[H_SPK] + im[grow + 13]]

@@ -95,6 +95,41 @@ def _map_write(fb, ib, moff, nx, ny, wx, wy, lx, nx_act, ly, ny_act, spl, n_teac
 
 
 @njit(cache=True, nogil=True)
+def _map_probe(fb, ib, im, fm, c, npost, moff, nx, ny, wx, wy, xx, lx, nx_act, xy, ly, ny_act,
+               wgt, spl, n_probe, nsh, shp, pw):  # fmt: skip  # pragma: no cover
+    """c[:npost] = the map probe (``description.MapMemory`` ``probe``): for each probe
+    spike ``o`` (``ib[spl:spl+n_probe]``, ascending, laid out in the teach window
+    ``wx`` x ``wy``) and active ``jx`` then ``jy``, for each shift ``k`` (``im[shp:]``,
+    (dx, dy) pairs), post ``i`` gains ``(g[cell + shift_k] * f) * w[k, i]`` (``fm[pw:]``,
+    k-major); returns whether there was a term."""
+    if n_probe == 0 or nx_act == 0 or ny_act == 0:
+        return False
+    for i in range(npost):
+        fb[c + i] = 0.0
+    hx, hy = wx // 2, wy // 2
+    for s in range(n_probe):
+        o = ib[spl + s]
+        ox, oy = o // wy, o % wy
+        for u in range(nx_act):
+            jx = ib[lx + u]
+            fx = wgt * fb[xx + jx]
+            bx = jx + ox - hx + nx
+            for t in range(ny_act):
+                jy = ib[ly + t]
+                f = fx * fb[xy + jy]
+                by = jy + oy - hy + ny
+                for k in range(nsh):
+                    gx = (bx + im[shp + 2 * k]) % nx
+                    gy = (by + im[shp + 2 * k + 1]) % ny
+                    val = fb[moff + gx * ny + gy]
+                    if val != 0.0:
+                        term = val * f
+                        for i in range(npost):
+                            fb[c + i] += term * fm[pw + k * npost + i]
+    return True
+
+
+@njit(cache=True, nogil=True)
 def _sparse_update(
     fb,
     ib,

@@ -14,7 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from gridbot.engine.layout import Built
-from gridbot.engine.numpy_maps import _Conj, _Map, colsum, conjunction, map_read, map_write
+from gridbot.engine.numpy_maps import (
+    _Conj,
+    _Map,
+    _Probe,
+    colsum,
+    conjunction,
+    map_probe,
+    map_read,
+    map_write,
+)
 
 _EMPTY = np.zeros(0, np.int64)
 # multiplies with at least this many trees read only the trees of active B neurons; below
@@ -155,6 +164,14 @@ class NumpyBackend:
                              list(built.network.maps.values())[q].pool, clear,
                              float(fm[fo + 3]), float(fm[B.F_FLOOR])))  # fmt: skip
         self.maps = maps
+        probes = {}
+        for q, desc in enumerate(built.network.maps.values()):
+            if desc.probe is not None:
+                row = im[im[B.H_MAP] + q * B.MAP_W :][: B.MAP_W]
+                poff, twx, twy = int(row[21]), maps[q].teach_window[0], maps[q].teach_window[1]
+                probes[q] = _Probe(maps[q], slice(poff, poff + twx * twy),
+                                   np.asarray(desc.probe_shifts),
+                                   np.asarray(desc.probe_weights))  # fmt: skip
         plast = []
         ex, al = built.exists, built.allowed
         for q in range(int(im[B.H_NPL])):
@@ -192,6 +209,8 @@ class NumpyBackend:
                     inc.append(_Conj(int(sign), *conjs[idx]))
                 elif kind == 3:
                     inc.append(maps[idx])
+                elif kind == 4:
+                    inc.append(probes[idx])
                 else:
                     inc.append(_Mult(int(sign), *mults[idx]))
             zch = [chans[int(c)] for c in im[im[B.H_ZCH] :][z0:z1]]
@@ -300,6 +319,10 @@ class NumpyBackend:
                         continue
                 elif isinstance(q, _Map):
                     c = map_read(q, self.nz, self.built.spiked)
+                    if c is None:
+                        continue
+                elif isinstance(q, _Probe):
+                    c = map_probe(q, self.nz, self.built.spiked)
                     if c is None:
                         continue
                 else:

@@ -94,6 +94,44 @@ def map_read(g: _Map, nz: list, spiked: np.ndarray) -> np.ndarray | None:
     return c
 
 
+@dataclass
+class _Probe:
+    """A map's probe (``MapMemory.probe``): the map, the probe's spikes, shifts, weights."""
+
+    map: _Map
+    probe: slice  # the probe population's spikes (in ``spiked``)
+    shifts: np.ndarray  # (k, 2)
+    w: np.ndarray  # (k, post)
+    sign: int = 1
+
+
+def map_probe(q: _Probe, nz: list, spiked: np.ndarray) -> np.ndarray | None:
+    """The probe's current (``numba_maps._map_probe``): for each probe spike (ascending),
+    active ``jx`` then ``jy`` and shift, the map's weight at the spike's cell moved by the
+    shift, times the position's trace and the shift's weights; summed in that order."""
+    g = q.map
+    jxs, jys = nz[g.ch_x], nz[g.ch_y]
+    spk = np.flatnonzero(spiked[q.probe])
+    if spk.size == 0 or jxs.size == 0 or jys.size == 0:
+        return None
+    (nx, ny), (wx, wy) = g.g.shape, g.teach_window
+    ox, oy = np.divmod(spk, wy)
+    fx = g.weight * g.xx[jxs]  # (jx,)
+    f = fx[:, None] * g.xy[jys][None, :]  # (jx, jy)
+    bx = ox[:, None] + jxs[None, :] - wx // 2 + nx  # (spike, jx)
+    by = oy[:, None] + jys[None, :] - wy // 2 + ny  # (spike, jy)
+    gx = (bx[:, :, None, None] + q.shifts[None, None, None, :, 0]) % nx  # (s, jx, 1, k)
+    gy = (by[:, None, :, None] + q.shifts[None, None, None, :, 1]) % ny  # (s, 1, jy, k)
+    val = g.g[gx, gy]  # (s, jx, jy, k): the order of the kernel's loops
+    term = (val * f[None, :, :, None]).ravel()
+    k = np.broadcast_to(np.arange(q.shifts.shape[0]), val.shape).ravel()
+    keep = val.ravel() != 0.0
+    c = np.zeros(q.w.shape[1])
+    if keep.any():
+        c = c + colsum(term[keep][:, None] * q.w[k[keep]])
+    return c
+
+
 def map_write(g: _Map, nz: list, spiked: np.ndarray) -> None:
     """The map's write (``numba_ops._map_write``): the clear spikes (``g += B (0 - g)``),
     then the teach spikes (``g += A (wmax - g)``), spike after spike, each at every

@@ -29,6 +29,10 @@ def _zero_delay_edges(net: Network) -> list[tuple[str, str, str]]:
                   (g.y_pre, g.post, f"map memory {g.name!r} (y)")]  # fmt: skip
         if g.gate is not None:
             edges.append((g.gate, g.post, f"map memory {g.name!r} (gate)"))
+        if g.probe is not None:
+            edges += [(g.x_pre, g.probe_post, f"map memory {g.name!r} (probe x)"),
+                      (g.y_pre, g.probe_post, f"map memory {g.name!r} (probe y)"),
+                      (g.probe, g.probe_post, f"map memory {g.name!r} (probe)")]  # fmt: skip
     for p in net.projections.values():  # an STDP gate is read in the same tick as the post
         if p.plasticity is not None and p.plasticity.gate is not None:
             edges.append((p.plasticity.gate, p.post, f"STDP gate of {p.name!r}"))

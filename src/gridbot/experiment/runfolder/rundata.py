@@ -333,12 +333,18 @@ class RunData(LearnedNetwork):
 
     @cached_property
     def position_charge(self) -> list[tuple[str, np.ndarray, np.ndarray, float]] | None:
-        """The wall memory's comparator spikes, position charge along x and y (cell 0 -,
-        1 +): ``(axis, ticks, cells, metres per spike)``; None without the wall memory."""
+        """The position comparator's spikes, position charge along x and y (cell 0 -,
+        1 +): ``(axis, ticks, cells, metres per spike)``, of the wall memory or, with
+        ``anchoring.position_from: map``, of the fine map's probe (``fperr``: x-, x+, y-,
+        y+); None without either."""
+        a = self.connectome_config.anchoring
+        if "fperr" in self.layers:
+            ticks, cells = self.spikes("fperr")
+            return [(axis, ticks[(cells // 2) == k], cells[(cells // 2) == k] % 2,
+                     a.map_correction_m) for k, axis in enumerate("xy")]  # fmt: skip
         if not all(pop in self.layers for _axis, pop in POSITION_CHARGE):
             return None
-        m = self.connectome_config.anchoring.correction_m
-        return [(axis, *self.spikes(pop), m) for axis, pop in POSITION_CHARGE]
+        return [(axis, *self.spikes(pop), a.correction_m) for axis, pop in POSITION_CHARGE]
 
     def collisions(self) -> np.ndarray:
         """Ticks of the contact onsets (robot touching a wall)."""
