@@ -42,8 +42,8 @@ def _laps(cfg: dict, laps: int = 5, scale: float = 1.01) -> tuple[np.ndarray, in
 
 def test_the_map_slows_the_drift_where_odometry_slips():
     """Measured 2026-12-25 (fourteenth session): uncorrected 0.139 m at the end, the map's
-    probe 0.092 m, the wall memory 0.043 m. The probe slows the drift but does not yet
-    hold it (docs/results.md, *The position from the fine map*), so it stays opt-in."""
+    probe 0.067 m (imbalance 1; 0.092 m at 2), the wall memory 0.043 m: in this box of
+    four axis walls seen only near the leg ends, the probe halves the drift."""
     off, _ = _laps({"anchoring": {"enabled": True, "position": False}})
     on, spikes = _laps({"anchoring": {"enabled": True, "position_from": "map"}})
     assert off.max() > 0.1  # 1 % of four 3.4 m legs, uncorrected

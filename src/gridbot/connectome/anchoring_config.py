@@ -92,7 +92,7 @@ class AnchoringConfig(_Section):
     position_imbalance: float = 1.0
     correction_m: float = 0.0005
     position_from: str = "walls"
-    map_imbalance: float = 2.0
+    map_imbalance: float = 1.0
     map_correction_m: float = 0.0005
     _checks = (
         ("min_votes", {"low": 1, "integer": True}),

@@ -34,8 +34,10 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: 12 adds the load cell to the stall reflex (same fields); 13 adds the stall reflexes
 #: that escaped because their way back was blocked (``reflex_escapes``) and the blind
 #: reach not counting samples in contact with a wall (``reach_clear``) per stage; 15
-#: centres the true border bins on the BCs' directions (they were half a bin off)
-REPORT_VERSION = 15
+#: centres the true border bins on the BCs' directions (they were half a bin off); 16
+#: counts the fine map's probe (``fperr``) as the position corrections with
+#: ``anchoring.position_from: map``
+REPORT_VERSION = 16
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event

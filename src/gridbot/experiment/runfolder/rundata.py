@@ -114,7 +114,8 @@ class RunData(LearnedNetwork):
         # ran the default of before, four GC modules, no gate, no anchoring (and no load
         # cell: a section without motor.load_threshold was written before report v12; one
         # GDC per colour: a section without goal.pairing was written before report v13; a
-        # fine map without fine_map.carve, before v15, did not carve)
+        # fine map without fine_map.carve, before v15, did not carve; an anchoring without
+        # anchoring.position_from, before v16, corrected the position from the wall memory)
         section = self.config.get("connectome")
         if section is None:
             section = {"grid": {"spacings": list(FOUR_MODULES)}, "anchoring": {"enabled": False}}
@@ -130,6 +131,9 @@ class RunData(LearnedNetwork):
         fine = section.get("fine_map") if isinstance(section.get("fine_map"), dict) else {}
         if fine and "carve" not in fine:  # written before report v15: no carving
             section = {**section, "fine_map": {**fine, "carve": 0}}
+        anc = section.get("anchoring") if isinstance(section.get("anchoring"), dict) else {}
+        if anc and "position_from" not in anc:  # written before report v16: the wall memory
+            section = {**section, "anchoring": {**anc, "position_from": "walls"}}
         return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property
