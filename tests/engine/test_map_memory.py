@@ -110,6 +110,18 @@ def _clear_net(B: float) -> Network:
     return net
 
 
+def _random_tick(rng: np.random.Generator, **windows: float):
+    """A random tick of the 7 x 6 map nets: zero to two active x and y cells, and each
+    15-cell window of ``windows`` spiking with its probability; ``(jx, jy, spikes,
+    inputs)``."""
+    jx = rng.choice(7, size=rng.choice([0, 1, 1, 2]), replace=False)
+    jy = rng.choice(6, size=rng.choice([0, 1, 1, 2]), replace=False)
+    spikes = {k: np.flatnonzero(rng.random(15) < p) for k, p in windows.items()}
+    inputs = {"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0}
+    inputs |= {k: np.isin(np.arange(15), o) * 1.0 for k, o in spikes.items()}
+    return jx, jy, spikes, inputs
+
+
 @pytest.mark.parametrize("B", [0.25, 1.0])
 def test_a_clear_depresses_its_cells_before_the_teach_potentiates(backend, B):
     """``clear`` spikes take ``B`` of each cell's weight away (toward 0), before the same
@@ -118,13 +130,9 @@ def test_a_clear_depresses_its_cells_before_the_teach_potentiates(backend, B):
     sim = Simulator(_clear_net(B), backend=backend)
     g, n = np.zeros((7, 6)), {"cleared": 0, "both": 0}
     for t in range(80):
-        jx = rng.choice(7, size=rng.choice([0, 1, 1, 2]), replace=False)
-        jy = rng.choice(6, size=rng.choice([0, 1, 1, 2]), replace=False)
-        teach = np.flatnonzero(rng.random(15) < 0.3)
-        clear = np.flatnonzero(rng.random(15) < 0.4)
-        sim.step({"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
-                  "teach": np.isin(np.arange(15), teach) * 1.0,
-                  "clear": np.isin(np.arange(15), clear) * 1.0})  # fmt: skip
+        jx, jy, spk, inputs = _random_tick(rng, teach=0.3, clear=0.4)
+        teach, clear = spk["teach"], spk["clear"]
+        sim.step(inputs)
         before = g.copy()
         for o in clear:  # the definition: clear spike after spike, then the teach
             ox, oy = divmod(int(o), 5)
@@ -405,13 +413,9 @@ def test_a_probe_reads_the_map_at_its_spikes_cells_shifted_before_the_write(back
     sim = Simulator(_probe_net(), backend=backend)
     g, seen = np.zeros((7, 6)), 0
     for t in range(120):
-        jx = rng.choice(7, size=rng.choice([0, 1, 1, 2]), replace=False)
-        jy = rng.choice(6, size=rng.choice([0, 1, 1, 2]), replace=False)
-        teach = np.flatnonzero(rng.random(15) < 0.3)
-        probe = np.flatnonzero(rng.random(15) < 0.3)
-        sim.step({"x": np.isin(np.arange(7), jx) * 1.0, "y": np.isin(np.arange(6), jy) * 1.0,
-                  "teach": np.isin(np.arange(15), teach) * 1.0,
-                  "probe": np.isin(np.arange(15), probe) * 1.0})  # fmt: skip
+        jx, jy, spk, inputs = _random_tick(rng, teach=0.3, probe=0.3)
+        teach, probe = spk["teach"], spk["probe"]
+        sim.step(inputs)
         want = np.zeros(4)
         for o in probe:
             ox, oy = divmod(int(o), 5)

@@ -86,7 +86,7 @@ class Encoder:
         #: ``ray``) or one (``any``); ``nearest``: an offset holds its nearest ray's colour
         self.gdc_per_colour = 1 if cfg.goal.pairing == "any" else self.n_offsets
         self.colour_nearest = cfg.goal.pairing == "nearest"
-        #: the fine map's wall-point port (``fine_map.enabled``): range bins per offset
+        #: the fine map's wall-point port (``fine_map.map_built``): range bins per offset
         #: (0: no port) of ``fwp_cell`` metres, from the first band edge
         self.fwp_bins = wall_point_bins(cfg) if map_built(cfg) else 0
         self.fwp_cell = cfg.fine_map.cell_m

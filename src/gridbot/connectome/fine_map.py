@@ -57,6 +57,7 @@ import numpy as np
 
 from gridbot.connectome.fine_map_config import FINE_CELL, FineMapConfig
 from gridbot.connectome.units import circular_diff, threshold_unit
+from gridbot.connectome.wall_memory import correct_position
 from gridbot.engine import Conjunction, MapMemory, Network, Population, Projection
 from gridbot.errors import ValidationError
 
@@ -254,28 +255,28 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
         for j, tab in enumerate(carve_tables(cfg), start=1):
             net.add(Conjunction(f"fclear_from_fwp{j}", "fclear", "fwp", "hdc", tab))
         clear = "fclear"
-    probe = {}
-    anchor = []
+    probe, anchor = {}, []
     if cfg.anchoring.from_map:  # what is seen against the map, one cell off each way
-        a = cfg.anchoring
-        net.add(threshold_unit("fperr", 4, dt, threshold=a.map_imbalance))
+        net.add(threshold_unit("fperr", 4, dt, threshold=cfg.anchoring.map_imbalance))
         probe = {"probe": "fteach", "probe_post": "fperr", "probe_shifts": PROBE_SHIFTS,
                  "probe_weights": PROBE_WEIGHTS}  # fmt: skip
         anchor = ["fperr"]
     cols = [f"fcol{m:g}_{a}".replace(".", "") for m in MODULES for a in ("x", "y")]
     carved = ["fclear"] if clear else []
-    if not f.enabled:
+    if f.enabled:  # the read: pooled by direction into the BCs' fine input
+        net.add(threshold_unit("fbc", cfg.border.n_directions, dt, threshold=f.recall))
+        read = {"post": "fbc", "window": (rw, rw), "pool": members}
+    else:  # the anchoring's map alone: one cell into a cell nothing listens to
         net.add(threshold_unit("fread", 1, dt))
-        net.add(MapMemory("fine_map", "fread", fx, fy, "fteach", (n, n), (1, 1), (tw, tw),
-                          A=f.A, gate="seeing", clear=clear, B=f.B, **probe))  # fmt: skip
-        _correct(net, cfg)
+        read = {"post": "fread", "window": (1, 1)}
+    net.add(MapMemory("fine_map", x_pre=fx, y_pre=fy, teach="fteach", shape=(n, n),
+                      teach_window=(tw, tw), A=f.A, gate="seeing", clear=clear, B=f.B,
+                      **read, **probe))  # fmt: skip
+    if anchor:  # fperr's spikes move every GC module: cells 0, 1 along x, 2, 3 along y
+        for axis, first in (("x", 0), ("y", 2)):
+            correct_position(net, cfg, "fperr", axis, first, cfg.anchoring.map_correction_m)
+    if not f.enabled:
         return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", *carved, "fread", *anchor]
-    net.add(threshold_unit("fbc", cfg.border.n_directions, dt, threshold=f.recall))
-    net.add(MapMemory("fine_map", "fbc", fx, fy, "fteach", (n, n), (rw, rw), (tw, tw),
-                      A=f.A, gate="seeing", pool=members, clear=clear, B=f.B,
-                      **probe))  # fmt: skip
-    if anchor:
-        _correct(net, cfg)
     bt = cfg.border.threshold
     net.add(Population("fblind", 1, tau_m=dt, threshold=0.5, reset="zero", leak=True,
                        bias=1.0))  # fmt: skip
@@ -283,11 +284,3 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
     net.add(Projection("fblind_bc", "fblind", "bc", HOLD * bt, sign="inh"))
     net.add(Projection("fbc_bc", "fbc", "bc", np.eye(cfg.border.n_directions) * (2 + HOLD) * bt))
     return [*cols, "fx10", "fy10", fx, fy, "fwp", "fteach", *carved, "fbc", "fblind", *anchor]
-
-
-def _correct(net: Network, cfg: ConnectomeConfig) -> None:
-    """``fperr``'s spikes move every GC module: cells 0, 1 along x, 2, 3 along y."""
-    from gridbot.connectome.wall_memory import correct_position
-
-    for axis, first in (("x", 0), ("y", 2)):
-        correct_position(net, cfg, "fperr", axis, first, cfg.anchoring.map_correction_m)

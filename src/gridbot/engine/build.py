@@ -243,11 +243,11 @@ def build(network: Network) -> Built:
 
     def _probe_rows(g: MapMemory) -> tuple[int, ...]:
         """The probe's neuron offset and index, shift count, shifts (imeta) and weights
-        (fmeta) offsets, post size; (-1, -1, 0, 0, 0, 0) without one."""
+        (fmeta) offsets; (-1, -1, 0, 0, 0) without one."""
         if g.probe is None:
-            return -1, -1, 0, 0, 0, 0
+            return -1, -1, 0, 0, 0
         return (pop_off[g.probe], order.index(g.probe), g.probe_shifts.shape[0],
-                iput(g.probe_shifts), fput(g.probe_weights), g.probe_weights.shape[1])  # fmt: skip
+                iput(g.probe_shifts), fput(g.probe_weights))  # fmt: skip
 
     map_rows = []
     for g in net.maps.values():

@@ -60,14 +60,14 @@ PL_W = 9  # stdp channel, w offset (abs), n_pre, n_post, post offset, mask offse
 #          post), projection index (its reach slot)
 CONJ_W = 8  # ch_a, ch_b, n_a, n_b, n_post, post offset, table off (imeta, n_b * n_a post
 #            indices, -1: none), weight off (fmeta)
-MAP_W = 27  # ch_x, ch_y, nx, ny, wx, wy, map offset (abs in fbuf, nx * ny, in W), post
+MAP_W = 26  # ch_x, ch_y, nx, ny, wx, wy, map offset (abs in fbuf, nx * ny, in W), post
 #            offset, teach neuron offset, teach population index, fmeta off (weight, A, wmax,
 #            B), teach window twx, twy, gate neuron offset (-1: none), pool: row pointers
 #            (imeta, wx * wy + 1; -1: no pool), posts (imeta), weights (fmeta), the pooled
 #            read's cache (see pool_cache; -1: no pool): ibuf offset, fbuf offset, the clear
 #            population's neuron offset and index (-1: none), the probe's neuron offset
 #            and index (-1: none), its shift count, shifts (imeta, k x 2), weights (fmeta,
-#            k x post), post size
+#            k x probe_post's size)
 # float tables: pop (k=dt/tau_m, r, threshold, bias), channel (decay), plastic (A, wmax, f)
 FPOP_W, FPL_W = 4, 3
 F_FLOOR = 0  # fmeta[0] = trace floor

@@ -210,7 +210,7 @@ def tick_kernel(fb, ib, bb, im, fm, tick):  # pragma: no cover - compiled
                 g = im[H_MAP] + idx * MAP_W
                 cx, cy = im[g], im[g + 1]
                 xx, xy = im[im[H_CH] + cx * CH_W + 3], im[im[H_CH] + cy * CH_W + 3]
-                any_nz = _map_probe(fb, ib, im, fm, o_c, im[g + 26], im[g + 6], im[g + 2],
+                any_nz = _map_probe(fb, ib, im, fm, o_c, size, im[g + 6], im[g + 2],
                                     im[g + 3], im[g + 11], im[g + 12], xx, o_nzl + xx - o_x,
                                     ib[o_nzc + cx], xy, o_nzl + xy - o_x, ib[o_nzc + cy],
                                     fm[im[g + 10]], o_hlst + now * N + im[g + 21],
