@@ -41,14 +41,27 @@ def _laps(cfg: dict, laps: int = 5, scale: float = 1.01) -> tuple[np.ndarray, in
 
 
 def test_the_map_slows_the_drift_where_odometry_slips():
-    """Measured 2026-12-25 (fourteenth session): uncorrected 0.139 m at the end, the map's
-    probe 0.067 m (imbalance 1; 0.092 m at 2), the wall memory 0.043 m: in this box of
-    four axis walls seen only near the leg ends, the probe halves the drift."""
+    """Measured 2026-12-25: uncorrected 0.139 m max (median 0.071), the map's probe with
+    its default range (0.9 m) 0.092 m (0.047; sixteenth session), probing every point to
+    1 m 0.067 m (imbalance 1; fourteenth), the wall memory 0.043 m: in this box of four
+    axis walls seen only near the leg ends, the probe cuts the drift by a third."""
     off, _ = _laps({"anchoring": {"enabled": True, "position": False}})
     on, spikes = _laps({"anchoring": {"enabled": True, "position_from": "map"}})
     assert off.max() > 0.1  # 1 % of four 3.4 m legs, uncorrected
     assert on.max() < 0.8 * off.max() and np.median(on) < 0.8 * np.median(off)
     assert spikes > 20
+
+
+def test_with_exact_odometry_the_probe_adds_no_error():
+    """The frontier drag: a wall cell first seen at the far edge of the taught 1 m is
+    matched before it is in the map while its neighbour on the seen side is, so a probe of
+    every point taught pushes the estimate back each time a new cell comes into view.
+    Measured 2026-12-25 (sixteenth session), exact odometry: no correction 0.004 m, the
+    probe to 1 m 0.020 m on 500 spikes, the default (0.9 m) 0.005 m on 48."""
+    off, _ = _laps({"anchoring": {"enabled": True, "position": False}}, scale=1.0)
+    on, spikes = _laps({"anchoring": {"enabled": True, "position_from": "map"}}, scale=1.0)
+    assert off.max() < 0.01  # the decoder's own error
+    assert on.max() < 0.01 and spikes < 200
 
 
 def test_the_map_is_built_without_its_recall_and_settings_are_checked():
@@ -59,3 +72,24 @@ def test_the_map_is_built_without_its_recall_and_settings_are_checked():
     assert "fperr" not in Connectome({"anchoring": {"enabled": True}}).network.populations
     with pytest.raises(ConfigTypeError, match="position_from"):
         Connectome({"anchoring": {"enabled": True, "position_from": "maps"}})
+
+
+def test_the_probe_matches_only_the_points_nearer_than_its_range():
+    """``map_probe_range_m`` below the teach range: a window ``fprobe`` holding the teach
+    table's cells of the range bins whose centre is nearer, the others left out; at or
+    beyond it the probe reads the teach window itself."""
+    from gridbot.connectome import fine_map as fm
+
+    conn = Connectome({"anchoring": {"enabled": True, "position_from": "map",
+                                     "map_probe_range_m": 0.6}})  # fmt: skip
+    cfg, n_k = conn.config, fm.wall_point_bins(conn.config)
+    table, _ = fm.teach_table(cfg)
+    probe = fm.probe_table(cfg)
+    near = (np.arange(n_k) + 0.5) * cfg.fine_map.cell_m < 0.6
+    t, p = table.reshape(table.shape[0], -1, n_k), probe.reshape(table.shape[0], -1, n_k)
+    assert near.sum() == 24 and (p[:, :, near] == t[:, :, near]).all()
+    assert (p[:, :, ~near] == -1).all()
+    assert "fprobe_from_fwp" in conn.network.conjunctions
+    full = Connectome({"anchoring": {"enabled": True, "position_from": "map",
+                                     "map_probe_range_m": 1.0}})  # fmt: skip
+    assert "fprobe" not in full.network.populations

@@ -17,7 +17,7 @@ from gridbot.world import Maze
 
 def test_report_figures_are_shares_or_null(finished_run):
     rep = json.loads((finished_run / "report.json").read_text())
-    assert rep["report_version"] == REPORT_VERSION == 16
+    assert rep["report_version"] == REPORT_VERSION == 17
     assert all(st["heading_corrections"] is None for st in rep["stages"])  # no anchoring
     assert all(st["position_corrections"] is None for st in rep["stages"])
     shares = [rep[k] for k in ("coverage", "coverage_pc0", "coverage_pc1", "coverage_near",

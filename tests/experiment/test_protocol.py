@@ -159,6 +159,14 @@ def test_a_real_robots_odometry_comes_with_the_anchoring(tiny_protocol, tmp_path
     saved["connectome"]["fine_map"] = {"enabled": True, "shrink": 0.3}
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))
     assert RunData(tmp_path / "ideal").connectome_config.fine_map.carve == 0
+    # an anchoring of before v16 (no position_from) took it from the wall memory, and one
+    # of before v17 (no map_probe_range_m) probed every point the map was taught
+    anc = wheel_saved["connectome"]["anchoring"]
+    assert anc["position_from"] == "walls" and anc["map_probe_range_m"] == 0.9  # recorded
+    del anc["position_from"], anc["map_probe_range_m"]
+    (tmp_path / "wheel" / "config.yaml").write_text(yaml.safe_dump(wheel_saved))
+    restored = RunData(tmp_path / "wheel").connectome_config.anchoring
+    assert restored.position_from == "walls" and restored.map_probe_range_m == 1.0
     # a folder of before (no connectome section) ran the four modules, the token port
     del saved["connectome"]
     (tmp_path / "ideal" / "config.yaml").write_text(yaml.safe_dump(saved))

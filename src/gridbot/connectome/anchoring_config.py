@@ -54,7 +54,10 @@ class AnchoringConfig(_Section):
     matched against the fine map's cells (``gridbot.connectome.fine_map``, whose map is
     then built even with ``fine_map.enabled: false``, without its blind recall), any wall
     orientation; map_imbalance (by how much the map must hold what is seen better one cell
-    off than where the position says), map_correction_m (charge per spike, metres).
+    off than where the position says), map_correction_m (charge per spike, metres),
+    map_probe_range_m (the probe matches the wall points nearer than this, m; the map is
+    taught out to ``fine_map.teach_range_m``, and at or beyond it the probe matches every
+    point taught).
     """
 
     enabled: bool | str = AUTO
@@ -94,6 +97,7 @@ class AnchoringConfig(_Section):
     position_from: str = "walls"
     map_imbalance: float = 1.0
     map_correction_m: float = 0.0005
+    map_probe_range_m: float = 0.9
     _checks = (
         ("min_votes", {"low": 1, "integer": True}),
         ("span", {"low": 2, "integer": True}),
@@ -124,6 +128,7 @@ class AnchoringConfig(_Section):
         ("correction_m", POS),
         ("map_imbalance", POS),
         ("map_correction_m", POS),
+        ("map_probe_range_m", POS),
     )
 
     @property

@@ -186,6 +186,19 @@ def teach_table(cfg: ConnectomeConfig) -> tuple[np.ndarray, int]:
     return table.reshape(hdc.size, off.size * n_k), K
 
 
+def probe_table(cfg: ConnectomeConfig) -> np.ndarray:
+    """:func:`teach_table`'s table with the wall points at or beyond
+    ``anchoring.map_probe_range_m`` (their range bin's centre) left out (-1): the points the
+    probe matches, inside what the map is taught, so that none is the first sighting of
+    a cell at the far edge of the view (docs/results.md)."""
+    table, _ = teach_table(cfg)
+    n_k = wall_point_bins(cfg)
+    t = table.reshape(table.shape[0], -1, n_k).copy()
+    far = (np.arange(n_k) + 0.5) * cfg.fine_map.cell_m >= cfg.anchoring.map_probe_range_m
+    t[:, :, far] = -1
+    return t.reshape(table.shape)
+
+
 def carve_tables(cfg: ConnectomeConfig) -> list[np.ndarray]:
     """``fine_map.carve`` tables like :func:`teach_table`'s: table ``j`` (1, 2, ...) maps
     the wall point in range bin ``k`` to the teach-window cell of bin ``k - j`` on the same
@@ -257,10 +270,15 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
         clear = "fclear"
     probe, anchor = {}, []
     if cfg.anchoring.from_map:  # what is seen against the map, one cell off each way
+        seen = "fteach"
+        if cfg.anchoring.map_probe_range_m < f.teach_range_m:  # the nearer points only
+            net.add(threshold_unit("fprobe", tw * tw, dt))
+            net.add(Conjunction("fprobe_from_fwp", "fprobe", "fwp", "hdc", probe_table(cfg)))
+            seen = "fprobe"
         net.add(threshold_unit("fperr", 4, dt, threshold=cfg.anchoring.map_imbalance))
-        probe = {"probe": "fteach", "probe_post": "fperr", "probe_shifts": PROBE_SHIFTS,
+        probe = {"probe": seen, "probe_post": "fperr", "probe_shifts": PROBE_SHIFTS,
                  "probe_weights": PROBE_WEIGHTS}  # fmt: skip
-        anchor = ["fperr"]
+        anchor = ["fprobe", "fperr"] if seen == "fprobe" else ["fperr"]
     cols = [f"fcol{m:g}_{a}".replace(".", "") for m in MODULES for a in ("x", "y")]
     carved = ["fclear"] if clear else []
     if f.enabled:  # the read: pooled by direction into the BCs' fine input

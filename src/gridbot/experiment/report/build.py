@@ -37,7 +37,7 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: centres the true border bins on the BCs' directions (they were half a bin off); 16
 #: counts the fine map's probe (``fperr``) as the position corrections with
 #: ``anchoring.position_from: map``
-REPORT_VERSION = 16
+REPORT_VERSION = 17
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
 #: contact onsets closer than this (s) to the previous one belong to the same event

@@ -115,7 +115,8 @@ class RunData(LearnedNetwork):
         # cell: a section without motor.load_threshold was written before report v12; one
         # GDC per colour: a section without goal.pairing was written before report v13; a
         # fine map without fine_map.carve, before v15, did not carve; an anchoring without
-        # anchoring.position_from, before v16, corrected the position from the wall memory)
+        # anchoring.position_from, before v16, corrected the position from the wall memory; and
+        # without anchoring.map_probe_range_m, before v17, probed every point taught)
         section = self.config.get("connectome")
         if section is None:
             section = {"grid": {"spacings": list(FOUR_MODULES)}, "anchoring": {"enabled": False}}
@@ -133,7 +134,11 @@ class RunData(LearnedNetwork):
             section = {**section, "fine_map": {**fine, "carve": 0}}
         anc = section.get("anchoring") if isinstance(section.get("anchoring"), dict) else {}
         if anc and "position_from" not in anc:  # written before report v16: the wall memory
-            section = {**section, "anchoring": {**anc, "position_from": "walls"}}
+            anc = {**anc, "position_from": "walls"}
+        if anc and "map_probe_range_m" not in anc:  # before report v17: every point taught
+            anc = {**anc, "map_probe_range_m": fine.get("teach_range_m", 1.0)}
+        if anc:
+            section = {**section, "anchoring": anc}
         return ConnectomeConfig.from_dict(section, where=f"{self.out / 'config.yaml'}: connectome")
 
     @cached_property
