@@ -69,6 +69,9 @@ def test_the_map_is_built_without_its_recall_and_settings_are_checked():
     pops = conn.network.populations
     assert {"fperr", "fteach", "fwp", "fread"} <= set(pops) and "fbc" not in pops
     assert "perr_x" not in pops and "fclear" not in pops  # no wall memory, no carving
+    assert conn.layers["fine_map"].paper.startswith("fine map, probed by the anchoring")
+    recall = Connectome({"fine_map": {"enabled": True}}).layers["fine_map"]
+    assert recall.paper.startswith("fine recalled map")
     assert "fperr" not in Connectome({"anchoring": {"enabled": True}}).network.populations
     with pytest.raises(ConfigTypeError, match="position_from"):
         Connectome({"anchoring": {"enabled": True, "position_from": "maps"}})

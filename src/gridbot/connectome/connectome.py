@@ -78,7 +78,10 @@ class Connectome:
             layers.append(Layer("anchoring", anchoring, "wall compass (not in the paper)"))
         fine = tuple(add_fine_map(net, cfg))
         if fine:  # a departure from the paper: off by default
-            layers.append(Layer("fine_map", fine, "fine recalled map (not in the paper)"))
+            what = (
+                "fine recalled map" if cfg.fine_map.enabled else "fine map, probed by the anchoring"
+            )
+            layers.append(Layer("fine_map", fine, f"{what} (not in the paper)"))
         self.network = net
         self.layers: dict[str, Layer] = {lay.name: lay for lay in layers}
         # ---- index maps
