@@ -87,7 +87,7 @@ def test_the_probe_matches_only_the_points_nearer_than_its_range():
                                      "map_probe_range_m": 0.6}})  # fmt: skip
     cfg, n_k = conn.config, fm.wall_point_bins(conn.config)
     table, _ = fm.teach_table(cfg)
-    probe = fm.probe_table(cfg)
+    probe = fm.probe_table(cfg, table)
     near = (np.arange(n_k) + 0.5) * cfg.fine_map.cell_m < 0.6
     t, p = table.reshape(table.shape[0], -1, n_k), probe.reshape(table.shape[0], -1, n_k)
     assert near.sum() == 24 and (p[:, :, near] == t[:, :, near]).all()

@@ -186,12 +186,11 @@ def teach_table(cfg: ConnectomeConfig) -> tuple[np.ndarray, int]:
     return table.reshape(hdc.size, off.size * n_k), K
 
 
-def probe_table(cfg: ConnectomeConfig) -> np.ndarray:
-    """:func:`teach_table`'s table with the wall points at or beyond
+def probe_table(cfg: ConnectomeConfig, table: np.ndarray) -> np.ndarray:
+    """:func:`teach_table`'s ``table`` with the wall points at or beyond
     ``anchoring.map_probe_range_m`` (their range bin's centre) left out (-1): the points the
     probe matches, inside what the map is taught, so that none is the first sighting of
     a cell at the far edge of the view (docs/results.md)."""
-    table, _ = teach_table(cfg)
     n_k = wall_point_bins(cfg)
     t = table.reshape(table.shape[0], -1, n_k).copy()
     far = (np.arange(n_k) + 0.5) * cfg.fine_map.cell_m >= cfg.anchoring.map_probe_range_m
@@ -273,7 +272,7 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
         seen = "fteach"
         if cfg.anchoring.map_probe_range_m < f.teach_range_m:  # the nearer points only
             net.add(threshold_unit("fprobe", tw * tw, dt))
-            net.add(Conjunction("fprobe_from_fwp", "fprobe", "fwp", "hdc", probe_table(cfg)))
+            net.add(Conjunction("fprobe_from_fwp", "fprobe", "fwp", "hdc", probe_table(cfg, table)))
             seen = "fprobe"
         net.add(threshold_unit("fperr", 4, dt, threshold=cfg.anchoring.map_imbalance))
         probe = {"probe": seen, "probe_post": "fperr", "probe_shifts": PROBE_SHIFTS,

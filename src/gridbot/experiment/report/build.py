@@ -36,7 +36,8 @@ from gridbot.experiment.scoring.tallies import BLIND_SAMPLE_M, Counters
 #: reach not counting samples in contact with a wall (``reach_clear``) per stage; 15
 #: centres the true border bins on the BCs' directions (they were half a bin off); 16
 #: counts the fine map's probe (``fperr``) as the position corrections with
-#: ``anchoring.position_from: map``
+#: ``anchoring.position_from: map``; 17 probes only the wall points nearer than
+#: ``anchoring.map_probe_range_m`` (same fields)
 REPORT_VERSION = 17
 #: the project's target for every goal cell's precision (its localisation)
 GOAL_PRECISION_TARGET = 0.9
