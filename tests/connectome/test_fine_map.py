@@ -128,7 +128,7 @@ def test_the_carve_tables_point_at_the_cells_before_each_wall_point():
     cfg = conn.config
     table, _ = fm.teach_table(cfg)
     n_k = fm.wall_point_bins(cfg)
-    tabs = fm.carve_tables(cfg)
+    tabs = fm.carve_tables(cfg, table)
     assert len(tabs) == 3 and all(t.shape == table.shape for t in tabs)
     for h, o, k in ((0, 0, 10), (123, 30, 39), (359, 58, 2)):
         for j, t in enumerate(tabs, start=1):

@@ -198,11 +198,10 @@ def probe_table(cfg: ConnectomeConfig, table: np.ndarray) -> np.ndarray:
     return t.reshape(table.shape)
 
 
-def carve_tables(cfg: ConnectomeConfig) -> list[np.ndarray]:
-    """``fine_map.carve`` tables like :func:`teach_table`'s: table ``j`` (1, 2, ...) maps
-    the wall point in range bin ``k`` to the teach-window cell of bin ``k - j`` on the same
-    ray (-1 below bin 0): the cells the ray crossed just before the wall."""
-    table, _ = teach_table(cfg)
+def carve_tables(cfg: ConnectomeConfig, table: np.ndarray) -> list[np.ndarray]:
+    """``fine_map.carve`` tables from :func:`teach_table`'s ``table``: table ``j`` (1, 2,
+    ...) maps the wall point in range bin ``k`` to the teach-window cell of bin ``k - j`` on
+    the same ray (-1 below bin 0): the cells the ray crossed just before the wall."""
     n_k = wall_point_bins(cfg)
     t = table.reshape(table.shape[0], -1, n_k)
     out = []
@@ -264,7 +263,7 @@ def add_fine_map(net: Network, cfg: ConnectomeConfig) -> list[str]:
     # would otherwise wear the wall's own row away; docs/results.md)
     if f.carve and f.enabled:
         net.add(threshold_unit("fclear", tw * tw, dt))
-        for j, tab in enumerate(carve_tables(cfg), start=1):
+        for j, tab in enumerate(carve_tables(cfg, table), start=1):
             net.add(Conjunction(f"fclear_from_fwp{j}", "fclear", "fwp", "hdc", tab))
         clear = "fclear"
     probe, anchor = {}, []
